@@ -6,29 +6,41 @@ PIP    := $(VENV)/bin/pip
 STAMP  := $(VENV)/.installed
 SUDO   := $(if $(filter 0,$(shell id -u)),,sudo)
 
-.PHONY: demo test lint typecheck unit bench system clean
+.PHONY: demo diagrams test lint typecheck unit bench system clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet --upgrade pip
-	$(PIP) install --quiet -e '.[test,bench]'
+	$(PIP) install --quiet -e '.[test,bench,gui,ros2]'
 	touch $(STAMP)
 
-# System packages: graphviz's `dot` renders diagrams. Installed with apt-get when missing.
+# System packages, installed with apt-get when missing: graphviz's `dot` renders diagrams, its fonts draw
+# the paper's symbols, Debian's Chromium runs the web page's browser tests (Playwright drives it).
+SYSTEM_PACKAGES := graphviz chromium fonts-dejavu-core fonts-symbola
 system:
-	@command -v dot >/dev/null 2>&1 || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq graphviz >/dev/null; }
+	@missing=$$(for p in $(SYSTEM_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing system packages: $$missing"; \
+	  $(SUDO) apt-get update -qq && $(SUDO) DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	fi
 
-# Until the simulator exists the demo validates and dry-runs the example and the paper's experiment.
+# The paper's cooperative experiment in the simulator (trees/paper/experiment.xml, Fig. 10-13): the
+# worker walks in after the robot's first pick and takes the rotor, then gear1, on the phone.
+COSTBT := $(VENV)/bin/costbt
 demo: $(STAMP) system
 	mkdir -p out
-	$(VENV)/bin/costbt validate trees/hello.xml
-	$(VENV)/bin/costbt run trees/hello.xml --backend dry-run --script trees/hello.script.yaml \
-	    --trace out/hello.trace.jsonl
-	$(VENV)/bin/costbt validate trees/paper/experiment.xml trees/paper/simulation.xml
-	$(VENV)/bin/costbt run trees/paper/experiment.xml --backend dry-run --script trees/paper/experiment.script.yaml \
-	    --trace out/experiment.trace.jsonl
-	$(VENV)/bin/costbt diagram trees/paper/experiment.xml -o out/experiment.svg
-	@echo "traces in out/hello.trace.jsonl and out/experiment.trace.jsonl, the paper's tree in out/experiment.svg"
+	$(COSTBT) validate trees/paper/experiment.xml
+	$(COSTBT) run trees/paper/experiment.xml --backend sim --scenario trees/paper/cooperative.scenario.yaml \
+	    --trace out/cooperative.trace.jsonl
+	$(COSTBT) diagram trees/paper/experiment.xml -o out/experiment.svg
+	$(COSTBT) diagram trees/paper/experiment.xml -o out/experiment.tick90.svg \
+	    --trace out/cooperative.trace.jsonl --at 90
+	$(COSTBT) plot out/cooperative.trace.jsonl -o out/plots --tree trees/paper/experiment.xml
+	@echo "out/: cooperative.trace.jsonl (the trace), experiment.svg (the tree), experiment.tick90.svg (the tree at tick 90), plots/*.png"
+
+# The README's diagrams of the paper's trees (a test checks they are current).
+diagrams: $(STAMP) system
+	docs/diagrams/regen.sh
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
@@ -45,6 +57,10 @@ test: lint typecheck unit
 bench: $(STAMP)
 	$(PY) bench/run_bench.py
 	$(PY) bench/bench_cost.py
+	$(PY) bench/bench_syntax.py
+	$(PY) bench/bench_sim.py
+	$(PY) bench/bench_sweep.py
+	$(PY) bench/bench_ros2.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

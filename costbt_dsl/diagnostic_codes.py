@@ -79,7 +79,8 @@ CODES: dict[str, str] = {
     "SCR402": "Script, ScriptCondition or Precondition without its script",
     "SCR403": "an empty script",
     # --- cost-ordered nodes (the document-level COST0xx codes are in costbt_dsl.cost.check.CODES,
-    # --- the extension elements' TASK0xx codes in costbt_dsl.frontends.xml_costbt.CODES)
+    # --- the extension elements' TASK0xx codes in costbt_dsl.frontends.xml_costbt.CODES,
+    # --- the DSL's CBT0xx codes in costbt_dsl.frontends.cbt_frontend.CODES)
     "COST040": "a SequenceCosts/FallbackCosts tasks port names a task the document does not declare",
     "COST041": "a SequenceCosts/FallbackCosts tasks port lists a different number of ids than it has children",
     # --- internal

@@ -17,7 +17,10 @@ from costbt_dsl.ir.catalogue import Catalogue
 from costbt_dsl.ir.document import Document
 from costbt_dsl.validate import check_document, named_unknown_ids, permissive_specs, resolve_main_tree
 
-__all__ = ["Loaded", "load"]
+__all__ = ["Loaded", "load", "load_checked"]
+
+#: Files with this suffix are graph files written by ``costbt compile`` (``NAME.graph.json``).
+GRAPH_SUFFIX = ".json"
 
 
 @dataclass(frozen=True)
@@ -46,7 +49,11 @@ def load(
     known_leaves: Collection[str] | None = None,
     warn_unknown: bool | None = None,
 ) -> Loaded:
-    """Read ``path`` (any supported syntax, includes followed) and validate it.
+    """Read ``path`` (any supported syntax, includes followed, or a ``.graph.json``) and validate it.
+
+    A ``.json`` file is a graph file written by ``costbt compile``: its embedded document is
+    validated like a source (:func:`costbt_dsl.compile.graph_load.load_graph`), so a run of it is
+    a run of the source it was compiled from.
 
     Args:
         path: the file.
@@ -60,16 +67,28 @@ def load(
     Returns:
         A :class:`Loaded`; it never raises for a user's mistake.
     """
+    if path.lower().endswith(GRAPH_SUFFIX):
+        from costbt_dsl.compile.graph_load import load_graph
+
+        with paused_gc():
+            return load_graph(path, allow_unknown, known_leaves, warn_unknown)
     with paused_gc():
-        return _load(path, allow_unknown, known_leaves, warn_unknown)
+        document, diagnostics = load_document(path)
+        if document is None:
+            ordered = sorted(dict.fromkeys(diagnostics), key=sort_key)
+            return Loaded(None, Catalogue.builtin(), None, ordered, not has_errors(ordered))
+        return load_checked(document, diagnostics, allow_unknown, known_leaves, warn_unknown)
 
 
-def _load(path: str, allow_unknown: bool, known_leaves: Collection[str] | None, warn_unknown: bool | None) -> Loaded:
+def load_checked(
+    document: Document,
+    diagnostics: list[Diagnostic],
+    allow_unknown: bool = False,
+    known_leaves: Collection[str] | None = None,
+    warn_unknown: bool | None = None,
+) -> Loaded:
+    """Validate a document read already (``diagnostics``: what reading it reported); see :func:`load`."""
     builtin = Catalogue.builtin()
-    document, diagnostics = load_document(path)
-    if document is None:
-        ordered = sorted(dict.fromkeys(diagnostics), key=sort_key)
-        return Loaded(None, builtin, None, ordered, not has_errors(ordered))
     accept_others = allow_unknown and (warn_unknown if warn_unknown is not None else True)
     named = frozenset(known_leaves or ())
     validation = check_document(document, builtin, accept_others, known_leaves=named)

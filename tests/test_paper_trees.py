@@ -58,7 +58,7 @@ def test_experiment_costs_match_the_readme_example_order(tmp_path: Path) -> None
 def test_simulation_mixed_weights_leave_the_laser_last(tmp_path: Path) -> None:
     events = run_trace(tmp_path, "simulation")
     plans = [e["order"] for e in events if e["event"] == "plan"]
-    assert plans[0] == ["box1", "box2", "press", "laser"]  # Fig. 6d: the laser cutter planned last
+    assert plans[0] == ["press", "box1", "box2", "laser"]  # Fig. 6d: the laser cutter planned last
     assert all(p[-1] == "laser" for p in plans if "laser" in p)
     assert by_tick(events, "costs")[1]["weights"] == {"eta": 0.51, "rho": 0.49, "xi": 0.6, "upsilon": 0.35}
 

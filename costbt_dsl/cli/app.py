@@ -12,7 +12,11 @@ from costbt_dsl.cli.compile import compile_cmd
 from costbt_dsl.cli.convert import convert
 from costbt_dsl.cli.diagram import diagram
 from costbt_dsl.cli.nodes import nodes
+from costbt_dsl.cli.plot import plot
 from costbt_dsl.cli.run import run
+from costbt_dsl.cli.schema import schema
+from costbt_dsl.cli.serve import serve
+from costbt_dsl.cli.sweep import sweep
 from costbt_dsl.cli.validate import validate
 
 app = typer.Typer(
@@ -30,6 +34,10 @@ app.command("diagram")(diagram)
 app.command("convert")(convert)
 app.command("nodes")(nodes)
 app.command("backends")(backends)
+app.command("schema")(schema)
+app.command("serve")(serve)
+app.command("plot")(plot)
+app.command("sweep")(sweep)
 
 
 def main() -> None:

@@ -1,7 +1,8 @@
-"""``costbt compile FILE [-o DIR] [--emit graph,dot,svg,png,mermaid,nodes] [--allow-unknown]``.
+"""``costbt compile FILE [-o DIR] [--emit graph,dot,svg,png,mermaid,xml,yaml,cbt,nodes,xsd] [--allow-unknown]``.
 
-Writes the executable tree graph ``NAME.graph.json`` (schema: ``schemas/graph.schema.json``) and,
-on request, diagrams and the document's Groot2 palette, each as ``DIR/NAME.<ext>``.
+Writes the executable tree graph ``NAME.graph.json`` (``docs/graph-json.md``; JSON Schema:
+``schemas/graph.schema.json``) and, on request, diagrams, the document in XML or YAML and its
+Groot2 palette and XSD, each as ``DIR/NAME.<ext>``. FILE may itself be a ``.graph.json``.
 """
 
 from __future__ import annotations
@@ -27,13 +28,15 @@ EMITS: dict[str, str] = {
     "svg": ".svg",
     "png": ".png",
     "mermaid": ".mmd",
+    "xml": ".xml",
+    "yaml": ".yaml",
+    "cbt": ".cbt",
     "nodes": ".nodes.xml",
+    "xsd": ".xsd",
 }
-#: Outputs SPEC.md names that this version does not write yet.
-PLANNED = ("xml", "yaml", "cbt", "xsd")
 
 
-def load_graph(path: str, allow_unknown: bool = False) -> tuple[Loaded, nx.DiGraph]:
+def load_tree_graph(path: str, allow_unknown: bool = False) -> tuple[Loaded, nx.DiGraph]:
     """Load and validate ``path`` and build its tree graph; on errors print them and exit 1.
 
     Warnings are printed to stderr and do not stop the command.
@@ -58,8 +61,6 @@ def parse_emit(text: str) -> list[str]:
     if not wanted:
         usage_error("--emit needs at least one of " + ",".join(EMITS))
     for w in wanted:
-        if w in PLANNED:
-            usage_error(f"--emit {w} is not implemented yet; choose from {','.join(EMITS)}")
         if w not in EMITS:
             usage_error(f"unknown --emit output '{w}'; choose from {','.join(EMITS)}")
     return wanted
@@ -79,7 +80,9 @@ def palette_text(loaded: Loaded) -> str:
 
 
 def compile_cmd(
-    file: Annotated[str, typer.Argument(help="The document to compile (.xml).", metavar="FILE")],
+    file: Annotated[
+        str, typer.Argument(help="The document to compile (.xml, .yaml, .cbt or .graph.json).", metavar="FILE")
+    ],
     out_dir: Annotated[
         Path, typer.Option("-o", "--output", help="Directory for the outputs (created if missing).", metavar="DIR")
     ] = Path("."),
@@ -90,22 +93,30 @@ def compile_cmd(
         bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
     ] = False,
 ) -> None:
-    """Compile a document into its executable tree graph (NAME.graph.json) and, on request, diagrams.
+    """Compile a document into its executable tree graph (NAME.graph.json) and, on request, more.
 
-    Each output is DIR/NAME.EXT with NAME the file's stem: graph → .graph.json (networkx node-link),
-    dot → .dot, svg → .svg, png → .png (through graphviz's `dot`), mermaid → .mmd, nodes → .nodes.xml
-    (a Groot2 palette). The written paths are printed, one per line.
+    Each output is DIR/NAME.EXT with NAME the file's stem: graph → .graph.json (networkx node-link,
+    runnable with `costbt run`), dot → .dot, svg → .svg, png → .png (through graphviz's `dot`),
+    mermaid → .mmd, xml → .xml, yaml → .yaml, cbt → .cbt (the DSL), nodes → .nodes.xml (a Groot2
+    palette), xsd → .xsd (the schema of the document's XML, with costbt-xml-1.xsd, the extension
+    schema it imports, beside it). The written paths are printed, one per line. An output never
+    replaces FILE itself.
 
     Example:
 
         costbt compile trees/hello.xml -o out --emit graph,dot,svg,mermaid
     """
-    from costbt_dsl.compile.graph import to_node_link
+    from costbt_dsl.compile.graph_load import dump_graph
+    from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
     from costbt_dsl.render.dot import RenderError, render_dot, to_dot
     from costbt_dsl.render.mermaid import to_mermaid
+    from costbt_dsl.schema.xsd import document_xsd, render_xsd
+    from costbt_dsl.schema.xsd_costbt import COSTBT_XSD_FILE, costbt_xsd
 
     wanted = parse_emit(emit)
-    loaded, graph = load_graph(file, allow_unknown)
+    loaded, graph = load_tree_graph(file, allow_unknown)
+    document = loaded.document
+    assert document is not None  # load_tree_graph exits otherwise
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -114,10 +125,25 @@ def compile_cmd(
     stem = Path(file).name.split(".")[0] or "tree"
     dot_text: str | None = None
     for what in wanted:
+        companion: Path | None = None  # a second file an output needs beside it
         target = out_dir / (stem + EMITS[what])
+        if target.resolve() == Path(file).resolve():
+            sys.stderr.write(f"{target}: error: --emit {what} would overwrite the input; use another -o DIR\n")
+            raise typer.Exit(EXIT_INVALID)
         try:
             if what == "graph":
-                target.write_text(json.dumps(to_node_link(graph), indent=1, ensure_ascii=False) + "\n", "utf-8")
+                data = dump_graph(graph, document)
+                target.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", "utf-8")
+            elif what == "xml":
+                target.write_text(write_xml(document), "utf-8")
+            elif what == "yaml":
+                target.write_text(write_yaml(document), "utf-8")
+            elif what == "cbt":
+                target.write_text(write_cbt(document), "utf-8")
+            elif what == "xsd":
+                target.write_text(render_xsd(document_xsd(document)), "utf-8")
+                companion = out_dir / COSTBT_XSD_FILE
+                companion.write_text(render_xsd(costbt_xsd()), "utf-8")
             elif what == "mermaid":
                 target.write_text(to_mermaid(graph), "utf-8")
             elif what == "nodes":
@@ -135,6 +161,8 @@ def compile_cmd(
             sys.stderr.write(f"{target}: error: cannot write: {exc.strerror or exc}\n")
             raise typer.Exit(EXIT_INVALID) from None
         sys.stdout.write(f"{target}\n")
+        if companion is not None:
+            sys.stdout.write(f"{companion}\n")
 
 
-__all__ = ["EMITS", "compile_cmd", "load_graph", "palette_text", "parse_emit"]
+__all__ = ["EMITS", "compile_cmd", "load_tree_graph", "palette_text", "parse_emit"]

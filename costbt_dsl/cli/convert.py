@@ -1,4 +1,4 @@
-"""``costbt convert FILE --to xml|yaml [-o OUT]``: one document in another syntax, nothing lost."""
+"""``costbt convert FILE --to xml|yaml|cbt [-o OUT]``: one document in another syntax, nothing lost."""
 
 from __future__ import annotations
 
@@ -18,16 +18,17 @@ class Syntax(str, Enum):
 
     xml = "xml"
     yaml = "yaml"
+    cbt = "cbt"
 
 
 def convert(
-    file: Annotated[str, typer.Argument(help="The document to convert (.xml, .yaml, .yml).", metavar="FILE")],
-    to: Annotated[Syntax, typer.Option("--to", help="The syntax to write: xml or yaml.")],
+    file: Annotated[str, typer.Argument(help="The document to convert (.xml, .yaml, .yml, .cbt).", metavar="FILE")],
+    to: Annotated[Syntax, typer.Option("--to", help="The syntax to write: xml, yaml or cbt (the DSL).")],
     output: Annotated[
         str | None, typer.Option("-o", "--output", help="Write here instead of to stdout.", metavar="OUT")
     ] = None,
 ) -> None:
-    """Convert a behavior-tree document to another syntax (XML or YAML) without losing anything.
+    """Convert a behavior-tree document to another syntax (XML, YAML or the DSL) without losing anything.
 
     Trees, node models, includes (referenced, not inlined), tasks, the cost model, the weight schedule,
     comments and the order of attributes are kept. A file that cannot be read is reported as
@@ -37,16 +38,19 @@ def convert(
     Example:
 
         costbt convert trees/paper/experiment.xml --to yaml -o experiment.yaml
+
+        costbt convert trees/paper/experiment.xml --to cbt -o experiment.cbt
     """
     from costbt_dsl.frontends import load_document
-    from costbt_dsl.frontends.writers import write_xml, write_yaml
+    from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
 
     document, diagnostics = load_document(file)
     diagnostics = sorted(dict.fromkeys(diagnostics), key=sort_key)
     if document is None or has_errors(diagnostics):
         fail(diagnostics, OutputFormat.text)
     print_diagnostics(diagnostics, OutputFormat.text)
-    text = write_xml(document) if to is Syntax.xml else write_yaml(document)
+    writers = {Syntax.xml: write_xml, Syntax.yaml: write_yaml, Syntax.cbt: write_cbt}
+    text = writers[to](document)
     if output is None:
         sys.stdout.write(text)
         return

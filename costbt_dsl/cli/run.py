@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 from enum import Enum
 from typing import IO, Annotated
@@ -31,7 +32,9 @@ class TickMode(str, Enum):
 
 
 def run(
-    file: Annotated[str, typer.Argument(help="The document to run.", metavar="FILE")],
+    file: Annotated[
+        str, typer.Argument(help="The document to run, or a NAME.graph.json from costbt compile.", metavar="FILE")
+    ],
     backend: Annotated[str, typer.Option("--backend", help="dry-run, sim, ros2 or an installed plugin.")] = ("dry-run"),
     script: Annotated[str | None, typer.Option("--script", help="dry-run script (YAML).")] = None,
     scenario: Annotated[str | None, typer.Option("--scenario", help="sim scenario (YAML).")] = None,
@@ -39,8 +42,15 @@ def run(
     until_done: Annotated[bool, typer.Option("--until-done", help="Stop at the first SUCCESS or FAILURE.")] = False,
     tick_mode: Annotated[TickMode | None, typer.Option("--tick-mode", help="once (default) or exactly-once.")] = (None),
     trace: Annotated[str | None, typer.Option("--trace", help="Write the JSON Lines trace here.")] = None,
-    plots: Annotated[str | None, typer.Option("--plots", help="Write plots into this folder (sim).")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed (sim).")] = 0,
+    plots: Annotated[
+        str | None,
+        typer.Option(
+            "--plots", help="Write plots of the run into this folder (the trace goes there too without --trace)."
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", help="Random seed (sim; default: the scenario's, else 0).")
+    ] = None,
     allow_unknown: Annotated[
         bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
     ] = False,
@@ -48,7 +58,8 @@ def run(
 ) -> None:
     """Execute a tree on a backend. Exit 0 ok, 1 invalid input, 3 the tree ended in FAILURE, 4 a node raised.
 
-    Without --ticks the tree is ticked until it completes (like tickWhileRunning).
+    Without --ticks the tree is ticked until it completes (like tickWhileRunning). A NAME.graph.json
+    written by `costbt compile` runs exactly as its source does (the same trace, byte for byte).
 
     Example:
 
@@ -70,11 +81,12 @@ def run(
         options=RunOptions(ticks=ticks, until_done=until_done, tick_mode=(tick_mode or TickMode.once).value),
         script=script,
         scenario=scenario,
-        seed=seed,
+        seed=seed if seed is not None else 0,
         plots=plots,
         allow_unknown=allow_unknown,
         ticks_given=ticks is not None,
         tick_mode_given=tick_mode is not None,
+        extra={"seed_given": seed is not None},
     )
     scripted = guarded(lambda: be.leaf_names(request), fmt)
     loaded = load_document(
@@ -87,6 +99,12 @@ def run(
     if has_errors(diags):
         fail(diags, fmt)
     print_diagnostics(diags, fmt)
+    if plots and not trace:  # the plots are drawn from the trace
+        trace = os.path.join(plots, "trace.jsonl")
+        try:
+            os.makedirs(plots, exist_ok=True)
+        except OSError as exc:
+            fail([error("RUN003", f"cannot create the plots folder: {exc}", SourceSpan(plots, 1, 1))], fmt)
     with contextlib.ExitStack() as stack:
         stream: IO[str] | None = None
         if trace:
@@ -96,6 +114,11 @@ def run(
                 fail([error("RUN002", f"cannot write the trace: {exc}", SourceSpan(trace, 1, 1))], fmt)
         writer = TraceWriter(stream, loaded.main_tree or "", backend, request.options.tick_mode) if stream else None
         outcome = guarded(lambda: be.run(loaded, request, writer), fmt)
+    if plots and trace:
+        from costbt_dsl.plot import write_plots
+
+        written = guarded(lambda: write_plots(trace, plots, loaded.document), fmt)
+        sys.stdout.write(f"plots: {', '.join(written)}\n")
     if outcome.error is not None:
         node = outcome.error_node
         span = node.span if node is not None and node.span is not None else SourceSpan(file, 1, 1)

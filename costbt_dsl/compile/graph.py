@@ -5,13 +5,15 @@ tree used four times appears four times. Graph nodes are keyed by ``uid``, the 1
 order the runtime gives its nodes (a pre-order walk, the SubTree node before the root of the tree
 it calls), so ``graph.nodes[uid]`` and ``tree.nodes[uid - 1]`` describe the same node.
 
-``costbt compile`` writes the graph as ``NAME.graph.json`` with :func:`to_node_link`, networkx's
-node-link format (``schemas/graph.schema.json`` is the JSON Schema)::
+``costbt compile`` writes the graph as ``NAME.graph.json`` with
+:func:`costbt_dsl.compile.graph_load.dump_graph`: :func:`to_node_link` (networkx's node-link format;
+``schemas/graph.schema.json`` is the JSON Schema) plus the embedded document that makes the file
+runnable (``docs/graph-json.md`` documents it all)::
 
     {
       "directed": true, "multigraph": false,
       "graph": {"format": "costbt-graph", "format_version": 1, "main_tree": "Fetch",
-                "source": "trees/hello.xml"},
+                "source": "trees/hello.xml", "document": {"$": "Document", …}},
       "nodes": [
         {"id": 1,                        # uid: creation order, 1-based (the node-link key)
          "type": "ReactiveSequence",     # the registered node ID (BT.CPP's ID attribute)

@@ -35,6 +35,7 @@ agent, as SPEC.md §4 asks of a cost-ordered node's plan.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -49,14 +50,16 @@ from costbt_dsl.cost.tables import NioshTables, WishaTables, niosh_tables, wisha
 from costbt_dsl.cost.travel import distances
 from costbt_dsl.cost.wisha import Landmarks, WishaArrays, wisha_arrays, wisha_index_array
 from costbt_dsl.cost.world import (
+    HUMAN_LANDMARKS,
     HUMAN_POSITION,
     HUMAN_PRESENT,
     ROBOT_POSITION,
     CostInputError,
+    LastValue,
+    parse_landmarks,
     read_bool,
     read_claims,
     read_done,
-    read_landmarks,
     read_position,
 )
 from costbt_dsl.diagnostics import DiagnosticError, Severity
@@ -146,6 +149,12 @@ class CostView(Mapping[str, float]):
         """A plain dict with the same items."""
         return dict(zip(self._ids.tolist(), self._values.tolist(), strict=True))
 
+    def to_json(self) -> dict[str, float | str]:
+        """The items as the trace writes them (a non-finite value as its text, e.g. ``"inf"``)."""
+        return {
+            k: v if math.isfinite(v) else str(v) for k, v in zip(self._ids.tolist(), self._values.tolist(), strict=True)
+        }
+
     def __repr__(self) -> str:
         items = self.to_dict()
         if len(items) > 8:
@@ -229,6 +238,32 @@ class _Remaining:
     e_norm: np.ndarray | None = None
     static_key: object = None
     static: np.ndarray | None = None
+    #: The remaining tasks' positions as Python floats, for :func:`_travel_small`.
+    points: tuple[tuple[float, float, float], ...] = ()
+
+
+#: Up to this many remaining tasks the travel terms are computed with Python floats: numpy's fixed
+#: cost per call dominates for a handful of tasks (the paper's cells have four). Both ways give
+#: bit-identical values (the same operations in the same order); a test checks it.
+SMALL_TASK_COUNT = 16
+
+
+def _travel_small(
+    points: tuple[tuple[float, float, float], ...], point: np.ndarray, epsilon: float | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(raw, normalised) R (``epsilon`` None) or H of a few tasks; the same values as the numpy path."""
+    p = point.tolist()
+    if len(p) == 3:
+        px, py, pz = p
+        raw = [math.sqrt((x - px) * (x - px) + (y - py) * (y - py) + (z - pz) * (z - pz)) for x, y, z in points]
+    else:
+        px, py = p
+        raw = [math.sqrt((x - px) * (x - px) + (y - py) * (y - py)) for x, y, _z in points]
+    if epsilon is not None:
+        raw = [1.0 / (d + epsilon) for d in raw]
+    scale = max(raw)
+    norm = [v / scale for v in raw] if scale != 0.0 else [0.0] * len(raw)
+    return _frozen(np.array(raw)), _frozen(np.array(norm))
 
 
 def _normalized(raw: np.ndarray, zeros: np.ndarray, nonnegative: bool = False) -> np.ndarray:
@@ -314,6 +349,9 @@ class CostEvaluator:
         self._done_seen: list[Any] = []
         self._done_mask = np.zeros(n, dtype=bool)
         self._remaining = self._build_remaining()
+        self._last_landmarks = LastValue()
+        #: Remaining-task counts up to which the travel terms use Python floats (0: always numpy).
+        self.small_task_count = SMALL_TASK_COUNT
 
     @classmethod
     def from_document(cls, document: Document, **options: Any) -> CostEvaluator:
@@ -372,6 +410,7 @@ class CostEvaluator:
             zeros=zeros,
             t_raw=t_raw,
             t_norm=_frozen(_normalized(t_raw, zeros)),
+            points=tuple((float(x), float(y), float(z)) for x, y, z in self.positions[index].tolist()),
         )
 
     def _mark(self, ids: Iterable[Any]) -> bool:
@@ -437,6 +476,16 @@ class CostEvaluator:
             raise CostInputError(key, "not set on the blackboard")
         missing.append(key)
 
+    def _landmarks(self, bb: Blackboard) -> Landmarks:
+        """``human_landmarks`` (parsed once per value the backend stores, see :class:`LastValue`)."""
+        value = bb.get(HUMAN_LANDMARKS, None)
+        hit, parsed = self._last_landmarks.get(value)
+        if hit:
+            return parsed  # type: ignore[return-value]
+        landmarks = parse_landmarks(value, self.default_landmarks)
+        self._last_landmarks.remember(value, landmarks)
+        return landmarks
+
     def evaluate(self, bb: Blackboard, *, write: bool = True) -> CostResult:
         """Evaluate the cost model on ``bb`` (the root blackboard) for this tick.
 
@@ -461,6 +510,8 @@ class CostEvaluator:
             robot = read_position(bb, ROBOT_POSITION)
             if robot is None:
                 self._missing(ROBOT_POSITION, missing)
+            elif 0 < rem.index.size <= self.small_task_count:
+                r_raw, r = _travel_small(rem.points, robot, None)
             elif rem.index.size:
                 r_raw = distances(rem.coordinates, robot)
                 r = _normalized(r_raw, zeros, nonnegative=True)
@@ -468,11 +519,13 @@ class CostEvaluator:
             human = read_position(bb, HUMAN_POSITION)
             if human is None:
                 self._missing(HUMAN_POSITION, missing)
+            elif 0 < rem.index.size <= self.small_task_count:
+                h_raw, h = _travel_small(rem.points, human, self.epsilon)
             elif rem.index.size:
                 h_raw = 1.0 / (distances(rem.coordinates, human) + self.epsilon)
                 h = _normalized(h_raw, zeros, nonnegative=True)
         if self._use_e:
-            landmarks = read_landmarks(bb, self.default_landmarks) if self._e_static is None else self.default_landmarks
+            landmarks = self._landmarks(bb) if self._e_static is None else self.default_landmarks
             e_raw, e = self._e_terms(rem, landmarks)
         if self._use_t:
             t_raw, t = rem.t_raw, rem.t_norm

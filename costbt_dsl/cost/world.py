@@ -23,6 +23,7 @@ needs it is 0 and the key is listed in :attr:`CostResult.missing
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Iterable, Mapping, Sequence
 
@@ -33,6 +34,7 @@ from costbt_dsl.runtime.blackboard import EMPTY, Blackboard
 
 __all__ = [
     "CostInputError",
+    "LastValue",
     "read_bool",
     "read_claims",
     "read_done",
@@ -71,9 +73,19 @@ def read_position(bb: Blackboard, key: str) -> np.ndarray | None:
     Raises:
         CostInputError: the value is not 2 or 3 finite numbers.
     """
-    value = bb.get(key, None)
+    return position_of(bb.get(key, None), key)
+
+
+def position_of(value: object, key: str) -> np.ndarray | None:
+    """``value`` (read from ``key``) as a position; see :func:`read_position`."""
     if value is None or value is EMPTY:
         return None
+    if type(value) is list or type(value) is tuple:  # the common case, without the ABC checks below
+        n = len(value)  # type: ignore[arg-type]
+        if (n == 3 or n == 2) and all(type(v) is float or type(v) is int for v in value):  # type: ignore[union-attr]
+            if all(math.isfinite(v) for v in value):  # type: ignore[union-attr]
+                return np.array(value, dtype=np.float64)
+            raise CostInputError(key, f"coordinates must be finite, got {value!r}")
     if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
         raise CostInputError(key, f"expected [x, y, z] in metres, got {value!r}")
     try:
@@ -180,6 +192,37 @@ def parse_landmarks(value: object, default: Landmarks) -> Landmarks:
     if not got.shoulder > got.waist > got.knee:
         raise CostInputError(HUMAN_LANDMARKS, f"heights must satisfy shoulder > waist > knee, got {tuple(got)}")
     return got
+
+
+class LastValue:
+    """Remembers the last value read from one blackboard entry and what it was converted to.
+
+    World-state entries such as ``human_landmarks`` change rarely while the cost model reads them
+    every tick; a backend stores a new object when the value changes. The conversion is reused
+    while the entry holds the same object with an equal value (a copy of the value is kept, so an
+    object mutated in place is converted again).
+    """
+
+    __slots__ = ("_obj", "_copy", "_result", "_valid")
+
+    def __init__(self) -> None:
+        self._obj: object = None
+        self._copy: object = None
+        self._result: object = None
+        self._valid = False
+
+    def get(self, value: object) -> tuple[bool, object]:
+        """(True, the cached conversion) when ``value`` is the remembered, unchanged object."""
+        if self._valid and value is self._obj and value == self._copy:
+            return True, self._result
+        return False, None
+
+    def remember(self, value: object, result: object) -> None:
+        """Remember ``value`` (a shallow copy of it) and its conversion ``result``."""
+        self._obj = value
+        self._copy = copy.copy(value)
+        self._result = result
+        self._valid = True
 
 
 def read_landmarks(bb: Blackboard, default: Landmarks) -> Landmarks:

@@ -2,8 +2,8 @@
 
 :func:`load_document` picks the front end by the file's extension: ``.xml`` (and ``.btproj``, Groot2's
 project files) is BehaviorTree.CPP XML; ``.yaml``/``.yml`` is costbt's YAML syntax
-(:mod:`costbt_dsl.frontends.yaml_frontend`); ``.cbt``, the DSL, is not readable yet (a diagnostic says
-so); any other file is read as XML if its first non-blank character is ``<``.
+(:mod:`costbt_dsl.frontends.yaml_frontend`); ``.cbt`` is costbt's DSL (:mod:`costbt_dsl.frontends.cbt_frontend`);
+any other file is read as XML if its first non-blank character is ``<``.
 """
 
 from __future__ import annotations
@@ -11,15 +11,24 @@ from __future__ import annotations
 import os
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
+from costbt_dsl.frontends.cbt_frontend import parse_cbt_file, parse_cbt_string
 from costbt_dsl.frontends.xml import parse_xml_file, parse_xml_string
 from costbt_dsl.frontends.yaml_frontend import parse_yaml_file, parse_yaml_string
 from costbt_dsl.ir.document import Document
 
-__all__ = ["load_document", "parse_xml_file", "parse_xml_string", "parse_yaml_file", "parse_yaml_string"]
+__all__ = [
+    "load_document",
+    "parse_cbt_file",
+    "parse_cbt_string",
+    "parse_xml_file",
+    "parse_xml_string",
+    "parse_yaml_file",
+    "parse_yaml_string",
+]
 
 _XML_EXTENSIONS = frozenset({".xml", ".btproj"})
 _YAML_EXTENSIONS = frozenset({".yaml", ".yml"})
-_LATER = {".cbt": "costbt DSL"}
+_CBT_EXTENSIONS = frozenset({".cbt"})
 
 
 def _looks_like_xml(path: str) -> tuple[bool, str | None]:
@@ -46,9 +55,8 @@ def load_document(path: str) -> tuple[Document | None, list[Diagnostic]]:
         return parse_xml_file(path)
     if extension in _YAML_EXTENSIONS:
         return parse_yaml_file(path)
-    if extension in _LATER:
-        msg = f"{_LATER[extension]} files ({extension}) cannot be read yet; use the BT.CPP XML syntax (.xml)"
-        return None, [error("SRC002", msg, SourceSpan(path, 1, 1))]
+    if extension in _CBT_EXTENSIONS:
+        return parse_cbt_file(path)
     is_xml, problem = _looks_like_xml(path)
     if problem is not None:
         return None, [error("SRC001", f"cannot read file: {problem}", SourceSpan(path, 1, 1))]

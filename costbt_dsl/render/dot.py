@@ -2,9 +2,10 @@
 
 The DOT text is written directly (stable ids ``n<uid>``, nodes and edges in pre-order) so that it is
 deterministic and golden tests and git diffs work; ``ordering=out`` keeps children left to right.
+Writing it is linear in the number of nodes (a 10,000-node tree takes well under a second).
 
 >>> from costbt_dsl.loader import load  # doctest: +SKIP
->>> text = to_dot(graph)  # doctest: +SKIP
+>>> text = to_dot(graph, style=Style.groot, ports=True)  # doctest: +SKIP
 >>> render_dot(text, "svg", "tree.svg")  # doctest: +SKIP
 """
 
@@ -13,74 +14,57 @@ from __future__ import annotations
 import shutil
 import subprocess
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import networkx as nx
 
-from costbt_dsl.render._textbook import DECORATOR_SYMBOLS, Item, Style, layout
+from costbt_dsl.render._common import dot_quote
+from costbt_dsl.render.layout import Style, layout
+from costbt_dsl.render.styles import rules
+
+if TYPE_CHECKING:
+    from costbt_dsl.render.overlay import Overlay
 
 __all__ = ["FORMATS", "RenderError", "render_dot", "to_dot"]
 
 #: Formats :func:`render_dot` asks ``dot`` for.
 FORMATS = ("svg", "png", "pdf")
 
-_FONT = "DejaVu Sans"
-
-#: Textbook shape → DOT node attributes.
-_SHAPES: dict[str, str] = {
-    "control": 'shape=square, width=0.45, fixedsize=false, margin="0.02,0.02", fontsize=16',
-    "other-control": 'shape=box, margin="0.08,0.04"',
-    "decorator": 'shape=diamond, margin="0.02,0.02"',
-    "condition": "shape=ellipse",
-    "action": "shape=box",
-    "subtree": "shape=folder",
-}
-
-
-_SYMBOLS = frozenset(DECORATOR_SYMBOLS.values())
-
 
 class RenderError(Exception):
     """A diagram could not be rendered (``dot`` missing or failing); the message is one line."""
 
 
-def _quote(text: str) -> str:
-    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-    return f'"{escaped}"'
-
-
-def _node_line(item: Item) -> str:
-    attrs = _SHAPES[item.shape]
-    if item.shape == "decorator" and item.label in _SYMBOLS:
-        attrs += ", fontsize=16"
-    if item.collapsed:
-        attrs += ", peripheries=2"
-    return f"  n{item.uid} [label={_quote(item.label)}, {attrs}];"
-
-
-def to_dot(graph: nx.DiGraph, *, collapse: bool = False, style: Style = Style.textbook) -> str:
+def to_dot(
+    graph: nx.DiGraph,
+    *,
+    collapse: bool = False,
+    style: Style = Style.textbook,
+    ports: bool = False,
+    overlay: Overlay | None = None,
+) -> str:
     """The DOT text of a tree graph in the given style.
 
     Args:
         graph: a tree graph from :func:`costbt_dsl.compile.graph.build_graph`.
-        collapse: draw SubTree calls as single folders.
-        style: the notation (only ``textbook`` so far).
+        collapse: draw SubTree calls as single nodes.
+        style: the notation.
+        ports: list each node's ports in its label.
+        overlay: statuses, visit counts and costs at one tick of a trace (a caption says which).
 
     Returns:
         A ``digraph`` ending with a newline.
     """
-    if style is not Style.textbook:  # pragma: no cover - one style so far
-        raise ValueError(f"unknown style {style!r}")
-    items, links = layout(graph, collapse)
+    look = rules(style)
+    items, links = layout(graph, collapse, ports=ports, overlay=overlay)
     name = str(graph.graph.get("main_tree") or "tree")
-    lines = [
-        f"digraph {_quote(name)} {{",
-        "  graph [ordering=out, rankdir=TB, nodesep=0.25, ranksep=0.4];",
-        f'  node [fontname="{_FONT}", fontsize=12, height=0.35];',
-        f'  edge [fontname="{_FONT}", fontsize=10, arrowhead=none];',
-    ]
-    lines += [_node_line(item) for item in items]
+    lines = [f"digraph {dot_quote(name)} {{", *look.dot_header]
+    if overlay is not None:
+        caption = f"tick {overlay.tick}: {look.legend}"
+        lines.append(f"  graph [label={dot_quote(caption)}, labelloc=b, fontsize=10];")
+    lines += [f"  n{item.uid} [{look.dot_node(item)}];" for item in items]
     for link in links:
-        label = f" [label={_quote(link.label)}]" if link.label else ""
+        label = f" [label={dot_quote(link.label)}]" if link.label else ""
         lines.append(f"  n{link.parent} -> n{link.child}{label};")
     lines.append("}")
     return "\n".join(lines) + "\n"

@@ -1,68 +1,60 @@
 """Mermaid ``flowchart TD`` text for tree graphs (GitHub renders it in Markdown).
 
-Shapes follow the textbook notation as far as Mermaid has them: control nodes are boxes with
-their symbol, decorators rhombi, conditions stadiums (Mermaid's nearest to an ellipse), actions
-rectangles, SubTree calls subroutine boxes. Ids are ``n<uid>``; nodes and edges come in pre-order,
-which is also the order Mermaid lays children out left to right.
+Each style maps its shapes onto Mermaid's as far as Mermaid has them (see the style modules). Ids
+are ``n<uid>``; nodes and edges come in pre-order, which is also the order Mermaid lays children out
+left to right. An overlay adds a title with the tick and one ``style`` line per coloured node.
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import networkx as nx
 
-from costbt_dsl.render._textbook import Item, Style, layout
+from costbt_dsl.render._common import mermaid_quote
+from costbt_dsl.render.layout import Style, layout
+from costbt_dsl.render.styles import rules
+
+if TYPE_CHECKING:
+    from costbt_dsl.render.overlay import Overlay
 
 __all__ = ["to_mermaid"]
 
-_OPEN_CLOSE: dict[str, tuple[str, str]] = {
-    "control": ("[", "]"),
-    "other-control": ("[", "]"),
-    "decorator": ("{", "}"),
-    "condition": ("([", "])"),
-    "action": ("[", "]"),
-    "subtree": ("[[", "]]"),
-}
 
-_CLASSES = (
-    "  classDef control fill:#f4f4f4,stroke:#333,font-size:18px;",
-    "  classDef collapsed stroke-dasharray:4 2;",
-)
-
-
-def _text(text: str) -> str:
-    """A quoted Mermaid label: quotes and markup characters as entities, lines as ``<br/>``."""
-    escaped = text.replace("&", "#amp;").replace('"', "#quot;").replace("<", "#lt;").replace(">", "#gt;")
-    return '"' + escaped.replace("\n", "<br/>") + '"'
-
-
-def _node_line(item: Item) -> str:
-    open_, close = _OPEN_CLOSE[item.shape]
-    line = f"  n{item.uid}{open_}{_text(item.label)}{close}"
-    if item.shape == "control":
-        line += ":::control"
-    elif item.collapsed:
-        line += ":::collapsed"
-    return line
-
-
-def to_mermaid(graph: nx.DiGraph, *, collapse: bool = False, style: Style = Style.textbook) -> str:
+def to_mermaid(
+    graph: nx.DiGraph,
+    *,
+    collapse: bool = False,
+    style: Style = Style.textbook,
+    ports: bool = False,
+    overlay: Overlay | None = None,
+) -> str:
     """The Mermaid text of a tree graph.
 
     Args:
         graph: a tree graph from :func:`costbt_dsl.compile.graph.build_graph`.
-        collapse: draw SubTree calls as single boxes.
-        style: the notation (only ``textbook`` so far).
+        collapse: draw SubTree calls as single nodes.
+        style: the notation.
+        ports: list each node's ports in its label.
+        overlay: statuses, visit counts and costs at one tick of a trace.
 
     Returns:
         A ``flowchart TD`` ending with a newline.
     """
-    if style is not Style.textbook:  # pragma: no cover - one style so far
-        raise ValueError(f"unknown style {style!r}")
-    items, links = layout(graph, collapse)
-    lines = ["flowchart TD"]
-    lines += [_node_line(item) for item in items]
+    look = rules(style)
+    items, links = layout(graph, collapse, ports=ports, overlay=overlay)
+    lines = []
+    if overlay is not None:
+        lines += ["---", f"title: 'tick {overlay.tick}: {look.legend}'", "---"]
+    lines.append("flowchart TD")
+    lines += [f"  {look.mermaid_node(item)}" for item in items]
     for link in links:
-        arrow = f" ---|{_text(link.label)}| " if link.label else " --- "
+        arrow = f" {look.mermaid_link}|{mermaid_quote(link.label)}| " if link.label else f" {look.mermaid_link} "
         lines.append(f"  n{link.parent}{arrow}n{link.child}")
-    lines += _CLASSES
+    lines += look.mermaid_classes
+    if overlay is not None:
+        for item in items:
+            props = look.mermaid_overlay(item)
+            if props is not None:
+                lines.append(f"  style n{item.uid} {props}")
     return "\n".join(lines) + "\n"

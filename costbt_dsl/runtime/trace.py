@@ -23,9 +23,26 @@ TRACE_VERSION = 1
 
 
 def json_value(value: object) -> Any:
-    """A JSON-ready form of a blackboard value (ints stay ints, floats floats, EMPTY → null)."""
+    """A JSON-ready form of a blackboard value (ints stay ints, floats floats, EMPTY → null).
+
+    Exact built-in types take the fast branches; an object with a ``to_json()`` method (the cost
+    model's :class:`~costbt_dsl.cost.model.CostView`) converts itself; any other mapping, sequence
+    or numpy value is converted item by item; anything else becomes its ``str``.
+    """
+    t = type(value)
+    if t is float:
+        return value if math.isfinite(value) else str(value)  # type: ignore[arg-type]
+    if t is str or t is int or t is bool:
+        return value
     if value is EMPTY or value is None:
         return None
+    if t is list or t is tuple:
+        return [json_value(v) for v in value]  # type: ignore[attr-defined]
+    if t is dict:
+        return {k if type(k) is str else str(k): json_value(v) for k, v in value.items()}  # type: ignore[attr-defined]
+    to_json = getattr(value, "to_json", None)
+    if callable(to_json):
+        return to_json()
     if isinstance(value, bool | int | str):
         return value
     if isinstance(value, float):

@@ -32,7 +32,10 @@ def write(tmp_path: Path, name: str, text: str) -> str:
     return str(p)
 
 
-@pytest.mark.parametrize("command", ["validate", "run", "compile", "diagram", "convert", "nodes", "backends"])
+COMMANDS = ["validate", "run", "compile", "diagram", "convert", "nodes", "backends", "schema", "serve", "plot", "sweep"]
+
+
+@pytest.mark.parametrize("command", COMMANDS)
 def test_every_command_has_help_with_an_example(command: str) -> None:
     code, out, _ = invoke(command, "--help")
     assert code == 0 and "Example" in out and "costbt " + command in out

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import jsonschema
@@ -14,10 +17,14 @@ from typer.testing import CliRunner
 
 from costbt_dsl.cli.compile import compile_cmd
 from costbt_dsl.cli.diagram import diagram
+from costbt_dsl.frontends.writers.compare import ir_difference
+from costbt_dsl.loader import load
+from costbt_dsl.render.layout import COLLAPSE_THRESHOLD
 
 REPO = Path(__file__).resolve().parents[2]
 HELLO = str(REPO / "trees" / "hello.xml")
 EXPERIMENT = str(REPO / "trees" / "paper" / "experiment.xml")
+TRACE = str(REPO / "tests" / "golden" / "experiment.trace.jsonl")
 SCHEMA = json.loads((REPO / "schemas" / "graph.schema.json").read_text())
 needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz's dot is not installed")
 
@@ -80,11 +87,95 @@ def test_compile_emits_everything_asked(tmp_path: Path) -> None:
     assert "Sequence" not in ids  # built-ins are not part of the document's palette
 
 
-@pytest.mark.parametrize("emit", ["gif", "xml", ""])
-def test_compile_unknown_emit_is_a_usage_error(tmp_path: Path, emit: str) -> None:
+@pytest.mark.parametrize(("emit", "named"), [("gif", "'gif'"), ("", "at least one"), ("graph,pdf", "'pdf'")])
+def test_compile_unknown_emit_is_a_usage_error(tmp_path: Path, emit: str, named: str) -> None:
     code, _, err = invoke("compile", HELLO, "-o", str(tmp_path), "--emit", emit)
-    assert code == 2 and err.count("\n") == 1 and "--emit" in err
+    assert code == 2 and err.count("\n") == 1 and "--emit" in err and named in err, err
     assert not list(tmp_path.iterdir())
+
+
+def test_compile_emits_xml_yaml_and_cbt_that_load_to_the_same_document(tmp_path: Path) -> None:
+    code, out, err = invoke("compile", EXPERIMENT, "-o", str(tmp_path), "--emit", "xml,yaml,cbt")
+    assert code == 0, err
+    names = ("experiment.xml", "experiment.yaml", "experiment.cbt")
+    assert out.split() == [str(tmp_path / n) for n in names]
+    original = load(EXPERIMENT).document
+    for name in names:
+        copy = load(str(tmp_path / name))
+        assert copy.ok and copy.document is not None and original is not None
+        assert ir_difference(original, copy.document, ignore={"source_syntax", "path"}) is None, name
+
+
+def test_compile_emits_an_xsd_the_source_validates_against(tmp_path: Path) -> None:
+    code, out, err = invoke("compile", EXPERIMENT, "-o", str(tmp_path), "--emit", "xsd")
+    assert code == 0, err
+    assert out.split() == [str(tmp_path / "experiment.xsd"), str(tmp_path / "costbt-xml-1.xsd")]
+    schema = etree.XMLSchema(etree.parse(str(tmp_path / "experiment.xsd")))
+    assert schema.validate(etree.parse(EXPERIMENT)), schema.error_log
+    broken = etree.parse(EXPERIMENT)
+    broken.getroot().find("BehaviorTree").append(etree.Element("MoveTo", bogus="1"))
+    assert not schema.validate(broken)
+
+
+def test_compile_never_overwrites_its_input(tmp_path: Path) -> None:
+    src = tmp_path / "hello.xml"
+    src.write_text(Path(HELLO).read_text())
+    code, out, err = invoke("compile", str(src), "-o", str(tmp_path), "--emit", "xml")
+    assert code == 1 and err.count("\n") == 1 and "overwrite the input" in err and out == ""
+    assert src.read_text() == Path(HELLO).read_text()
+
+
+def test_diagram_of_the_graph_file_equals_the_diagram_of_the_source(tmp_path: Path) -> None:
+    assert invoke("compile", EXPERIMENT, "-o", str(tmp_path))[0] == 0
+    for style in ("textbook", "groot", "pytrees"):
+        from_source = invoke("diagram", EXPERIMENT, "--style", style, "--ports")
+        from_graph = invoke("diagram", str(tmp_path / "experiment.graph.json"), "--style", style, "--ports")
+        assert from_source == from_graph and from_source[0] == 0
+
+
+def test_diagram_trace_overlay(tmp_path: Path) -> None:
+    out = tmp_path / "at7.mmd"
+    code, _, err = invoke(
+        "diagram", EXPERIMENT, "--style", "groot", "--ports", "--trace", TRACE, "--at", "7", "-o", str(out)
+    )
+    assert code == 0, err
+    assert out.read_text() == (REPO / "tests/golden/experiment.groot.tick7.mmd").read_text()
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "needle"),
+    [
+        (["--trace", TRACE, "--at", "21"], 1, f"{TRACE}:"),
+        (["--trace", TRACE], 2, "--trace and --at go together"),
+        (["--at", "3"], 2, "--trace and --at go together"),
+        (["--collapse", "--expand"], 2, "exclude each other"),
+        (["--style", "fancy"], 2, "unknown style 'fancy'"),
+    ],
+)
+def test_diagram_errors_are_one_line(args: list[str], code: int, needle: str) -> None:
+    got, out, err = invoke("diagram", EXPERIMENT, *args)
+    assert (got, out, err.count("\n")) == (code, "", 1) and needle in err, err
+
+
+def test_help_states_the_collapse_threshold() -> None:
+    code, out, _ = invoke("diagram", "--help")
+    assert code == 0 and f"more than {COLLAPSE_THRESHOLD} nodes" in " ".join(out.split())
+
+
+def test_trace_of_another_tree_is_one_located_line(tmp_path: Path) -> None:
+    code, _, err = invoke("diagram", HELLO, "--trace", TRACE, "--at", "1")
+    assert code == 1 and err == f"{TRACE}:1:1: error[OVL004]: the trace is of tree 'Boxing', not of 'Fetch'\n"
+
+
+def test_no_dot_on_the_path_is_one_line_in_a_real_process(tmp_path: Path) -> None:
+    env = {**os.environ, "PATH": "/nonexistent", "PYTHONPATH": str(REPO)}
+    for command in (
+        ["diagram", HELLO, "-o", str(tmp_path / "x.png")],
+        ["compile", HELLO, "-o", str(tmp_path), "--emit", "svg"],
+    ):
+        proc = subprocess.run([sys.executable, "-m", "costbt_dsl", *command], capture_output=True, text=True, env=env)
+        assert proc.returncode == 1 and proc.stderr.count("\n") == 1, proc.stderr
+        assert "graphviz's `dot` program, which is not installed" in proc.stderr and "Traceback" not in proc.stderr
 
 
 @pytest.mark.parametrize("command", ["compile", "diagram"])
@@ -147,5 +238,5 @@ def test_diagram_without_dot_is_one_clear_line(tmp_path: Path, monkeypatch: pyte
 def test_diagram_unknown_suffix_or_style_is_a_usage_error(tmp_path: Path) -> None:
     code, _, err = invoke("diagram", HELLO, "-o", str(tmp_path / "x.gif"))
     assert code == 2 and "x.gif" in err
-    code, _, _ = invoke("diagram", HELLO, "--style", "groot")
-    assert code == 2
+    code, _, err = invoke("diagram", HELLO, "--style", "fancy")
+    assert code == 2 and err == "error: unknown style 'fancy': choose one of textbook, groot, pytrees\n"

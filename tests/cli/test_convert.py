@@ -80,3 +80,28 @@ def test_warnings_are_printed_and_conversion_goes_on(tmp_path: Path) -> None:
     code, out, err = invoke("convert", str(v3), "--to", "yaml")
     assert code == 0 and "warning[XML007]" in err and "AlwaysSuccess" in out
     assert os.path.basename(str(v3)) in err
+
+
+def test_xml_to_cbt_and_back(tmp_path: Path) -> None:
+    code, out, err = invoke("convert", EXPERIMENT, "--to", "cbt")
+    assert code == 0 and err == "" and out.startswith('root BTCPP_format="4" main_tree_to_execute="Boxing"\n')
+    cbt_path = tmp_path / "experiment.cbt"
+    cbt_path.write_text(out, encoding="utf-8")
+    for target in ("xml", "yaml", "cbt"):
+        out_path = tmp_path / f"again.{target}"
+        code, out, _ = invoke("convert", str(cbt_path), "--to", target, "-o", str(out_path))
+        assert code == 0 and out == ""
+        original, _ = load_document(EXPERIMENT)
+        again, diagnostics = load_document(str(out_path))
+        assert diagnostics == [] and again is not None
+        assert ir_difference(original, again, ignore={"path", "source_syntax"}) is None, target
+    assert (tmp_path / "again.cbt").read_text(encoding="utf-8") == cbt_path.read_text(encoding="utf-8")
+
+
+def test_invalid_cbt_gives_located_errors_and_exit_1(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.cbt"
+    bad.write_text('tree T {\n  Sequence {\n    MoveTo goal="x"\n', encoding="utf-8")
+    code, out, err = invoke("convert", str(bad), "--to", "xml")
+    assert code == 1 and out == ""
+    assert f"{bad}:3:20: error[CBT002]: expected `}}` to close the children of Sequence opened at 2:12" in err
+    assert len(err.strip().splitlines()) == 1

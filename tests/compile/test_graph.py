@@ -20,6 +20,7 @@ from costbt_dsl.compile.graph import (
     roots,
     to_node_link,
 )
+from costbt_dsl.compile.graph_load import dump_graph
 from costbt_dsl.diagnostics import DiagnosticError, SourceSpan
 from costbt_dsl.ir.catalogue import NodeSpec
 from costbt_dsl.loader import Loaded, load
@@ -129,10 +130,10 @@ def test_experiment_expands_each_subtree_instance() -> None:
 
 @pytest.mark.parametrize("path", [HELLO, EXPERIMENT])
 def test_node_link_validates_against_the_schema_and_round_trips(path: str) -> None:
-    _, graph = loaded_graph(path)
-    data = json.loads(json.dumps(to_node_link(graph)))
+    loaded, graph = loaded_graph(path)
     jsonschema.Draft7Validator.check_schema(SCHEMA)
-    jsonschema.validate(data, SCHEMA)
+    jsonschema.validate(json.loads(json.dumps(dump_graph(graph, loaded.document))), SCHEMA)  # the file compile writes
+    data = json.loads(json.dumps(to_node_link(graph)))
     assert [n["id"] for n in data["nodes"]] == list(range(1, graph.number_of_nodes() + 1))
     back = from_node_link(data)
     assert back.graph == graph.graph
@@ -141,9 +142,16 @@ def test_node_link_validates_against_the_schema_and_round_trips(path: str) -> No
 
 
 def test_schema_rejects_a_broken_graph() -> None:
-    _, graph = loaded_graph(HELLO)
-    data = json.loads(json.dumps(to_node_link(graph)))
+    loaded, graph = loaded_graph(HELLO)
+    data = json.loads(json.dumps(dump_graph(graph, loaded.document)))
+    jsonschema.validate(data, SCHEMA)
+    kind = data["nodes"][0]["kind"]
     data["nodes"][0]["kind"] = "widget"
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(data, SCHEMA)
+    data["nodes"][0]["kind"] = kind
+    jsonschema.validate(data, SCHEMA)
+    del data["graph"]["document"]
     with pytest.raises(jsonschema.ValidationError):
         jsonschema.validate(data, SCHEMA)
 

@@ -102,3 +102,28 @@ def test_evaluator_equals_reference(
             assert chosen is not None and expected is not None
             assert got.task_costs[chosen] == pytest.approx(want.costs[expected], rel=1e-9)
         assert len(rank(got, candidates)) == len([c for c in candidates if reference_select(want, task_list, [c])])
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data(), task_list=tasks(), model=models, schedule=schedules)
+def test_small_task_path_is_bit_identical_to_numpy(
+    data: st.DataObject, task_list: list[Task], model: CostModel, schedule: WeightSchedule
+) -> None:
+    """The Python-float travel terms for a few tasks give exactly the numpy path's values."""
+    small = CostEvaluator(task_list, model, schedule)
+    vector = CostEvaluator(task_list, model, schedule)
+    vector.small_task_count = 0
+    ids = [t.id for t in task_list]
+    for _ in range(3):
+        state = data.draw(states(ids))
+        if data.draw(st.booleans()) and "robot_position" in state:  # 2-D positions: floor-plane distances
+            state["robot_position"] = state["robot_position"][:2]
+        bbs = (Blackboard(), Blackboard())
+        for bb in bbs:
+            for key, value in state.items():
+                bb.set(key, value)
+        a, b = small.evaluate(bbs[0]), vector.evaluate(bbs[1])
+        assert a.costs.tobytes() == b.costs.tobytes()
+        for term in TERMS:
+            assert a.terms[term].tobytes() == b.terms[term].tobytes()
+            assert a.raw[term].tobytes() == b.raw[term].tobytes()

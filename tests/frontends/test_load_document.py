@@ -19,13 +19,11 @@ def test_xml_is_read(tmp_path: Path, name: str) -> None:
     assert doc.path == str(tmp_path / name) and doc.trees[0].id == "T"
 
 
-@pytest.mark.parametrize(("name", "syntax"), [("t.cbt", "costbt DSL")])
-def test_other_syntaxes_are_not_supported_yet(tmp_path: Path, name: str, syntax: str) -> None:
-    (tmp_path / name).write_text("x: 1\n", encoding="utf-8")
-    doc, diagnostics = load_document(str(tmp_path / name))
-    assert doc is None
-    (d,) = diagnostics
-    assert d.code == "SRC002" and syntax in d.message and d.is_error
+def test_the_dsl_is_read_by_its_extension(tmp_path: Path) -> None:
+    (tmp_path / "t.cbt").write_text("tree T {\n  AlwaysSuccess\n}\n", encoding="utf-8")
+    doc, diagnostics = load_document(str(tmp_path / "t.cbt"))
+    assert doc is not None and diagnostics == []
+    assert doc.trees[0].id == "T" and doc.trees[0].root.id == "AlwaysSuccess"
 
 
 def test_unknown_non_xml_file(tmp_path: Path) -> None:

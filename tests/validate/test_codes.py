@@ -90,7 +90,6 @@ class Case:
 CASES: list[Case] = [
     # ------------------------------------------------------------------ reading
     Case("missing-file", {}, [("SRC001", 1, 1)], main="nope.xml"),
-    Case("dsl-not-yet", {"t.cbt": "tree T {}\n"}, [("SRC002", 1, 1)], main="t.cbt"),
     Case("unknown-file-type", {"t.txt": "hello\n"}, [("SRC002", 1, 1)], main="t.txt"),
     Case("unclosed-tag", {"main.xml": tree("<Sequence>\n  <AlwaysSuccess/>")}, [("XML001", 5, 16)]),
     Case("premature-end", {"main.xml": '<root BTCPP_format="4">\n  <BehaviorTree ID="T">\n'}, [("XML001", 3, 1)]),

@@ -9,7 +9,9 @@
 
   Positions, weights and durations are NOT in the paper: they are plausible values chosen for
   this file (metres in the cell frame, z = height; kg; seconds). gear1 and the stator are on the
-  shelf (x = 2), the rotor and gear2 on the table (x = 0), the box between them.
+  shelf (x = 2), the rotor and gear2 on the table (x = 0), the box between them. In the sim
+  backend (trees/paper/autonomous.scenario.yaml, cooperative.scenario.yaml; the layout is drawn
+  in examples/README.md) this cell gives the paper's two plans of Fig. 13.
   Weights: rho = 1 until the worker is detected, then eta = .51, rho = .49, xi = .6, upsilon = 0.
 -->
 <root BTCPP_format="4" main_tree_to_execute="Boxing" xmlns:costbt="https://costbt.dev/xml/1">

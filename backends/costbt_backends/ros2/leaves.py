@@ -1,0 +1,207 @@
+"""The ros2 backend's leaves: robot actions as ExecuteTask goals, and conditions on the world topics.
+
+=================== ========= ===================================================================
+``PickAndPlace``    action    port ``task``; the goal's ``task_id`` is the port's value.
+``MoveTo``          action    port ``target`` (a task id or a named location).
+``Pick``            action    port ``object`` (a task id).
+``Place``           action    port ``object`` (a task id).
+``IsHumanDoing``    condition port ``task``: a worker claimed it (``/costbt/human/intention``).
+``IsTaskDone``      condition port ``task``: someone finished it.
+``IsHumanPresent``  condition ``/costbt/human/present`` said true last.
+=================== ========= ===================================================================
+
+An action sends one ``costbt_interfaces/action/ExecuteTask`` goal when first ticked (``action_type``
+is the leaf's type, ``parameters`` every port that is set, as text) and is RUNNING until the
+result (see :class:`~costbt_backends.ros2.goal_tracker.GoalTracker` for the FAILURE reasons, which
+are reported as ``goal`` run events). Halting it cancels the goal and waits, up to the backend's
+bound, for the acknowledgement. Conditions read the world snapshot the backend takes before every
+root tick, so every leaf of one tick sees the same world. Every leaf finds the backend's
+:class:`Ros2Services` in ``ctx.services["ros2"]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from costbt_backends.ros2.action_client import ActionClient
+from costbt_backends.ros2.goal_tracker import GoalTracker, Verdict
+from costbt_backends.ros2.world import WorldSnapshot
+from costbt_dsl.runtime import status as st
+from costbt_dsl.runtime.node import ConditionNode, Port, RuntimeNode, StatefulActionNode
+
+__all__ = ["LEAVES", "SERVICE", "Ros2Services"]
+
+#: The key of the backend's services in ``TreeContext.services``.
+SERVICE = "ros2"
+#: The agent id of the robot in ``task_claims`` (claims by it are not a worker's).
+ROBOT_ID = "robot"
+
+
+@dataclass
+class Ros2Services:
+    """What the leaves share: the action client, the timeouts, and the world as of this tick."""
+
+    client: ActionClient
+    answer_timeout: float
+    halt_bound: float
+    world: WorldSnapshot = field(default_factory=WorldSnapshot)
+
+
+def _services(node: RuntimeNode) -> Ros2Services:
+    found = node.ctx.services.get(SERVICE)
+    if not isinstance(found, Ros2Services):
+        raise node.fail(f"'{node.id}' is a ros2 leaf and runs only on the ros2 backend")
+    return found
+
+
+def _required(node: RuntimeNode, name: str) -> Port:
+    port = node.ports.get(name)
+    if port is None or not port.is_set:
+        raise node.fail(f"'{node.id}' needs the port '{name}'")
+    return port
+
+
+class ExecuteTaskNode(StatefulActionNode):
+    """A robot action: one ExecuteTask goal per activation, its task id read from port ``port_name``."""
+
+    port_name: ClassVar[str] = "task"
+
+    def setup(self) -> None:
+        """Find the services and the task port."""
+        super().setup()
+        self.services = _services(self)
+        self.task_port = _required(self, self.port_name)
+        self.tracker: GoalTracker | None = None
+
+    def on_start(self) -> int:
+        """Send the goal; RUNNING (or FAILURE at once if it cannot be answered)."""
+        services = self.services
+        types = services.client.node.types
+        parameters = [
+            types.message("costbt_interfaces/msg/KeyValue", key=name, value=_text(port.get()))
+            for name, port in sorted(self.ports.items())
+            if port.is_set
+        ]
+        goal = types.message(
+            services.client.action.goal,
+            task_id=_text(self.task_port.get()),
+            action_type=self.id,
+            parameters=parameters,
+        )
+        self.tracker = GoalTracker(services.client, services.answer_timeout)
+        return self._report(self.tracker.start(goal))
+
+    def on_running(self) -> int:
+        """RUNNING until the goal's verdict."""
+        if self.tracker is None:
+            raise self.fail(f"'{self.name}' is RUNNING without a goal")
+        return self._report(self.tracker.poll())
+
+    def on_halted(self) -> None:
+        """Cancel the goal and wait (boundedly) for the acknowledgement."""
+        if self.tracker is not None:
+            acknowledged = self.tracker.halt(self.services.halt_bound)
+            verdict = self.tracker.verdict
+            self._event("canceled" if acknowledged else "cancel_unacknowledged", verdict.reason if verdict else "")
+            self.tracker = None
+
+    def _report(self, verdict: Verdict) -> int:
+        if verdict.status == st.FAILURE:
+            self._event("failed", verdict.reason)
+        return verdict.status
+
+    def _event(self, what: str, reason: str) -> None:
+        events = self.ctx.events
+        if events is not None:
+            events("goal", node=self.path, outcome=what, reason=reason)
+
+
+class PickAndPlaceNode(ExecuteTaskNode):
+    """``PickAndPlace task=…``."""
+
+    port_name = "task"
+
+
+class MoveToNode(ExecuteTaskNode):
+    """``MoveTo target=…``."""
+
+    port_name = "target"
+
+
+class PickNode(ExecuteTaskNode):
+    """``Pick object=…``."""
+
+    port_name = "object"
+
+
+class PlaceNode(ExecuteTaskNode):
+    """``Place object=…``."""
+
+    port_name = "object"
+
+
+class _WorldCondition(ConditionNode):
+    """A condition on the tick's world snapshot."""
+
+    def setup(self) -> None:
+        """Find the services."""
+        super().setup()
+        self.services = _services(self)
+
+    def answer(self, holds: bool) -> int:
+        """SUCCESS when the condition ``holds``, else FAILURE (and remember it as the status)."""
+        result = st.SUCCESS if holds else st.FAILURE
+        self.status = result
+        return result
+
+
+class IsHumanDoingNode(_WorldCondition):
+    """SUCCESS while a worker holds a claim on the task."""
+
+    def setup(self) -> None:
+        """Also find the task port."""
+        super().setup()
+        self.task_port = _required(self, "task")
+
+    def execute_tick(self) -> int:
+        """A claim by someone other than the robot."""
+        agent = self.services.world.task_claims.get(_text(self.task_port.get()))
+        return self.answer(agent is not None and agent != ROBOT_ID)
+
+
+class IsTaskDoneNode(_WorldCondition):
+    """SUCCESS once someone finished the task."""
+
+    def setup(self) -> None:
+        """Also find the task port."""
+        super().setup()
+        self.task_port = _required(self, "task")
+
+    def execute_tick(self) -> int:
+        """The task is in ``tasks_done``."""
+        return self.answer(_text(self.task_port.get()) in self.services.world.tasks_done)
+
+
+class IsHumanPresentNode(_WorldCondition):
+    """SUCCESS while the last presence message said true."""
+
+    def execute_tick(self) -> int:
+        """``human_present`` is true."""
+        return self.answer(self.services.world.human_present is True)
+
+
+def _text(value: Any) -> str:
+    return value if isinstance(value, str) else str(value)
+
+
+#: Leaf type ID → runtime class.
+LEAVES: dict[str, type[RuntimeNode]] = {
+    "PickAndPlace": PickAndPlaceNode,
+    "MoveTo": MoveToNode,
+    "Pick": PickNode,
+    "Place": PlaceNode,
+    "IsHumanDoing": IsHumanDoingNode,
+    "IsTaskDone": IsTaskDoneNode,
+    "IsHumanPresent": IsHumanPresentNode,
+}

@@ -1,0 +1,569 @@
+"""A ROS 2 node on Cyclone DDS without ROS: topics and services named and framed as rmw_cyclonedds does.
+
+Names (``rmw_node.cpp``): a topic ``/a/b`` is the DDS topic ``rt/a/b``; a service ``/s`` is the
+request topic ``rq/sRequest`` and the reply topic ``rr/sReply``. Type names are
+``pkg::msg::dds_::Name_`` (:func:`~costbt_backends.ros2.interfaces.dds_type_name`), payloads XCDR1
+(:mod:`costbt_backends.ros2.cdr`), QoS as :mod:`costbt_backends.ros2.qos` translates ROS profiles.
+
+The domain is ``$ROS_DOMAIN_ID`` (default 0) unless given; Cyclone itself reads ``$CYCLONEDDS_URI``
+(interfaces, peers, …) when the domain is first used in the process.
+
+Callbacks run on Cyclone's listener threads: they must be quick and must not close the node. A
+sample that does not decode is dropped with a warning (the ``warn`` callable, default
+:mod:`logging`), never raised.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import os
+import re
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import Future
+from typing import Any
+
+from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
+from cyclonedds.builtin_types import DcpsEndpoint
+from cyclonedds.core import Entity, Listener
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.qos import Policy, Qos
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+
+from costbt_backends.ros2 import qos as ros_qos
+from costbt_backends.ros2.cdr import MalformedSample, RequestHeader, RosCodec
+from costbt_backends.ros2.interfaces import RosTypes, load_types
+from costbt_backends.ros2.wire import RawSample, WireTypes
+
+__all__ = [
+    "DOMAIN_ENV",
+    "Publisher",
+    "Ros2Node",
+    "Reply",
+    "ServiceClient",
+    "ServiceServer",
+    "ServiceUnavailable",
+    "Subscription",
+    "Warn",
+    "domain_id_from_env",
+    "service_topics",
+    "topic_name",
+]
+
+#: The environment variable ROS 2 takes the domain id from.
+DOMAIN_ENV = "ROS_DOMAIN_ID"
+#: Largest domain id ROS 2 allows with Cyclone's default port mapping (rmw: 0..232).
+MAX_DOMAIN_ID = 232
+
+#: How long a service waits for the asking client's reply reader before replying anyway (s).
+REPLY_MATCH_TIMEOUT = 1.0
+
+_NAME = re.compile(r"^(/[A-Za-z_~][A-Za-z0-9_]*)+$")
+_LOG = logging.getLogger(__name__)
+
+#: Receives one line per dropped sample or other non-fatal transport problem.
+Warn = Callable[[str], None]
+
+
+class ServiceUnavailable(TimeoutError):
+    """No service answered in time (none discovered, or no reply)."""
+
+
+def domain_id_from_env() -> int:
+    """``$ROS_DOMAIN_ID`` as ROS 2 reads it (unset or empty: 0).
+
+    Raises:
+        ValueError: not an integer in 0..232.
+    """
+    raw = os.environ.get(DOMAIN_ENV, "").strip()
+    if not raw:
+        return 0
+    try:
+        value = int(raw)
+    except ValueError:
+        raise ValueError(f"{DOMAIN_ENV}={raw!r} is not an integer") from None
+    if not 0 <= value <= MAX_DOMAIN_ID:
+        raise ValueError(f"{DOMAIN_ENV}={value} is outside 0..{MAX_DOMAIN_ID}")
+    return value
+
+
+def _check_name(name: str) -> str:
+    if not _NAME.match(name):
+        raise ValueError(f"{name!r} is not an absolute ROS 2 name (e.g. /costbt/human/present)")
+    return name
+
+
+def topic_name(name: str) -> str:
+    """The DDS topic of ROS topic ``name`` (``/a/b`` → ``rt/a/b``)."""
+    return "rt" + _check_name(name)
+
+
+def service_topics(name: str) -> tuple[str, str]:
+    """The request and reply DDS topics of ROS service ``name`` (``rq/…Request``, ``rr/…Reply``)."""
+    _check_name(name)
+    return f"rq{name}Request", f"rr{name}Reply"
+
+
+def _user_data_key(endpoint: Any, key: str) -> str | None:
+    """The value of ``key`` in an endpoint's USER_DATA (rmw_cyclonedds' ``k=v;`` list), if there."""
+    policy = endpoint.qos[Policy.Userdata] if endpoint.qos is not None else None
+    if policy is None:
+        return None
+    for item in policy.data.decode("ascii", errors="replace").split(";"):
+        name, _, value = item.partition("=")
+        if name == key:
+            return value
+    return None
+
+
+def _bind_reply(handler: Callable[[Any, Reply], None], reply: Reply) -> Callable[[Any], None]:
+    """``handler`` with its reply bound: a one-argument callable for :func:`_guarded`."""
+
+    def handle(request: Any) -> None:
+        handler(request, reply)
+
+    return handle
+
+
+def _guarded(callback: Callable[[Any], object], message: object, warn: Warn, where: str) -> None:
+    """Call ``callback(message)`` on a listener thread; an exception becomes a warning, not a dead thread."""
+    try:
+        callback(message)
+    except Exception as exc:  # a user callback must not kill Cyclone's listener thread
+        warn(f"{where}: callback failed: {type(exc).__name__}: {exc}")
+
+
+def _delete(entity: Entity) -> None:
+    """Delete a DDS entity now (Cyclone's Python API deletes in ``__del__``; there is no close())."""
+    entity.__del__()
+
+
+class Publisher:
+    """Publishes ROS messages of one type on one topic."""
+
+    def __init__(self, node: Ros2Node, name: str, ros_type: str, profile: ros_qos.Profile) -> None:
+        """Create the writer (use :meth:`Ros2Node.publisher`)."""
+        self.name = name
+        self.ros_type = ros_type
+        self._codec = node.codec
+        self._sample_type = node.wire.topic_type(ros_type)
+        topic = node.topic(topic_name(name), ros_type, profile)
+        self._writer = DataWriter(node.participant, topic, qos=profile.to_dds())
+        node.own(self._writer)
+
+    def publish(self, message: object) -> None:
+        """Send ``message`` (a rosbags dataclass of this publisher's type)."""
+        self.publish_raw(self._codec.encode(message, self.ros_type))
+
+    def publish_raw(self, payload: bytes) -> None:
+        """Send ``payload`` as it is (CDR bytes; used to test readers against bad samples)."""
+        self._writer.write(self._sample_type.of(payload))
+
+    def matched(self) -> int:
+        """How many readers this publisher is matched with now."""
+        return len(self._writer.get_matched_subscriptions())
+
+
+class Subscription:
+    """Receives ROS messages of one type from one topic, calling back on Cyclone's thread."""
+
+    def __init__(
+        self,
+        node: Ros2Node,
+        name: str,
+        ros_type: str,
+        callback: Callable[[Any], None],
+        profile: ros_qos.Profile,
+    ) -> None:
+        """Create the reader (use :meth:`Ros2Node.subscription`)."""
+        self.name = name
+        self.ros_type = ros_type
+        self._codec = node.codec
+        self._warn = node.warn
+        self._callback = callback
+        #: Samples dropped as malformed, and samples delivered to the callback.
+        self.dropped = 0
+        self.received = 0
+        topic = node.topic(topic_name(name), ros_type, profile)
+        self._reader: DataReader[RawSample] = DataReader(
+            node.participant, topic, qos=profile.to_dds(), listener=Listener(on_data_available=self._on_data)
+        )
+        node.own(self._reader)
+        # Historical samples (transient-local writers in this process) can arrive while the reader is
+        # being created, when the listener cannot reach it yet: take them now.
+        self._on_data(self._reader)
+
+    def _on_data(self, reader: DataReader[RawSample] | None) -> None:
+        if reader is None:  # the reader is being deleted
+            return
+        for sample in reader.take(N=64):
+            if not isinstance(sample, RawSample):  # a dispose or unregister: no data
+                continue
+            try:
+                message = self._codec.decode(sample.payload, self.ros_type)
+            except MalformedSample as exc:
+                self.dropped += 1
+                self._warn(f"{self.name}: dropped a sample: {exc}")
+                continue
+            self.received += 1
+            _guarded(self._callback, message, self._warn, self.name)
+
+    def matched(self) -> int:
+        """How many writers this subscription is matched with now."""
+        return len(self._reader.get_matched_publications())
+
+
+class ServiceClient:
+    """Calls a ROS 2 service: requests carry rmw_cyclonedds' header, replies are matched by it."""
+
+    def __init__(self, node: Ros2Node, name: str, request_type: str, response_type: str) -> None:
+        """Create the request writer and reply reader (use :meth:`Ros2Node.client`)."""
+        self.name = name
+        self.request_type = request_type
+        self.response_type = response_type
+        self._codec = node.codec
+        self._warn = node.warn
+        self._lock = threading.Lock()
+        self._pending: dict[int, Future[Any]] = {}
+        self._seq = itertools.count(1)
+        request_topic, reply_topic = service_topics(name)
+        user_data = f"clientid={node.next_endpoint_id()};"
+        self._sample_type = node.wire.topic_type(request_type, request_header=True)
+        self._writer = DataWriter(
+            node.participant,
+            node.topic(request_topic, request_type, ros_qos.SERVICES, request_header=True),
+            qos=ros_qos.SERVICES.to_dds(user_data),
+        )
+        node.own(self._writer)
+        #: rmw_cyclonedds identifies a client by its request writer's instance handle.
+        self.guid = self._writer.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF  # the binding gives it signed
+        self._reader: DataReader[RawSample] = DataReader(
+            node.participant,
+            node.topic(reply_topic, response_type, ros_qos.SERVICES, request_header=True),
+            qos=ros_qos.SERVICES.to_dds(user_data),
+            listener=Listener(on_data_available=self._on_reply),
+        )
+        node.own(self._reader)
+
+    def is_ready(self) -> bool:
+        """Whether a service is matched on both the request and the reply topic."""
+        return bool(self._writer.get_matched_subscriptions()) and bool(self._reader.get_matched_publications())
+
+    def wait_for_service(self, timeout: float, stop: threading.Event | None = None) -> bool:
+        """Wait up to ``timeout`` seconds for :meth:`is_ready` (polling every 10 ms); its final value."""
+        event = stop if stop is not None else threading.Event()
+        deadline = _Deadline(timeout)
+        while not self.is_ready():
+            if deadline.expired() or event.wait(min(0.01, deadline.left())):
+                return self.is_ready()
+        return True
+
+    def call_async(self, request: object) -> Future[Any]:
+        """Send ``request``; the future gets the response (it never fails on its own: time it out)."""
+        future: Future[Any] = Future()
+        with self._lock:
+            seq = next(self._seq)
+            self._pending[seq] = future
+        payload = self._codec.encode_request(RequestHeader(self.guid, seq), request, self.request_type)
+        self._writer.write(self._sample_type.of(payload))
+        future.add_done_callback(lambda _f: self._forget(seq))
+        return future
+
+    def call(self, request: object, timeout: float) -> Any:
+        """Send ``request`` and wait up to ``timeout`` seconds for the response.
+
+        Raises:
+            ServiceUnavailable: no response in time.
+        """
+        future = self.call_async(request)
+        try:
+            return future.result(timeout=timeout)
+        except TimeoutError:
+            future.cancel()
+            raise ServiceUnavailable(f"{self.name}: no response within {timeout:g} s") from None
+
+    def _forget(self, seq: int) -> None:
+        with self._lock:
+            self._pending.pop(seq, None)
+
+    def _on_reply(self, reader: DataReader[RawSample] | None) -> None:
+        if reader is None:  # the reader is being deleted
+            return
+        for sample in reader.take(N=64):
+            if not isinstance(sample, RawSample):
+                continue
+            try:
+                header, response = self._codec.decode_request(sample.payload, self.response_type)
+            except MalformedSample as exc:
+                self._warn(f"{self.name}: dropped a reply: {exc}")
+                continue
+            if header.guid != self.guid:
+                continue  # another client's reply
+            with self._lock:
+                future = self._pending.pop(header.seq, None)
+            if future is not None and future.set_running_or_notify_cancel():
+                future.set_result(response)
+
+
+#: Sends the response to one request; may be called later, from any thread, once.
+Reply = Callable[[object], None]
+
+
+class ServiceServer:
+    """Serves a ROS 2 service: ``handler(request, reply)`` on Cyclone's thread; ``reply`` echoes the header.
+
+    The handler may call ``reply(response)`` at once or keep it and call it later from another
+    thread (an action's ``get_result`` answers when the goal ends).
+    """
+
+    def __init__(
+        self,
+        node: Ros2Node,
+        name: str,
+        request_type: str,
+        response_type: str,
+        handler: Callable[[Any, Reply], None],
+    ) -> None:
+        """Create the request reader and reply writer (use :meth:`Ros2Node.service`)."""
+        self.name = name
+        self.request_type = request_type
+        self.response_type = response_type
+        self._codec = node.codec
+        self._warn = node.warn
+        self._handler = handler
+        # Per request writer, its client id; the clients whose reply reader this writer has matched
+        # (once matched, a client stays so until it leaves, and then replies to it go nowhere anyway).
+        self._client_ids: dict[int, str | None] = {}
+        self._matched_clients: set[str] = set()
+        request_topic, reply_topic = service_topics(name)
+        user_data = f"serviceid={node.next_endpoint_id()};"
+        self._sample_type = node.wire.topic_type(response_type, request_header=True)
+        self._writer = DataWriter(
+            node.participant,
+            node.topic(reply_topic, response_type, ros_qos.SERVICES, request_header=True),
+            qos=ros_qos.SERVICES.to_dds(user_data),
+        )
+        node.own(self._writer)
+        self._reader: DataReader[RawSample] = DataReader(
+            node.participant,
+            node.topic(request_topic, request_type, ros_qos.SERVICES, request_header=True),
+            qos=ros_qos.SERVICES.to_dds(user_data),
+            listener=Listener(on_data_available=self._on_request),
+        )
+        node.own(self._reader)
+
+    def _on_request(self, reader: DataReader[RawSample] | None) -> None:
+        if reader is None:  # the reader is being deleted
+            return
+        for sample in reader.take(N=64):
+            if not isinstance(sample, RawSample):
+                continue
+            try:
+                header, request = self._codec.decode_request(sample.payload, self.request_type)
+            except MalformedSample as exc:
+                self._warn(f"{self.name}: dropped a request: {exc}")
+                continue
+            handle = _bind_reply(self._handler, self._replier(header, self._client_id(sample)))
+            _guarded(handle, request, self._warn, self.name)
+
+    def _client_id(self, sample: RawSample) -> str | None:
+        """The ``clientid`` the request's writer announced in USER_DATA (rmw_cyclonedds clients do)."""
+        info = getattr(sample, "sample_info", None)
+        if info is None:
+            return None
+        handle = info.publication_handle
+        if handle in self._client_ids:
+            return self._client_ids[handle]
+        endpoint = self._reader.get_matched_publication_data(handle)
+        client_id = _user_data_key(endpoint, "clientid") if endpoint is not None else None
+        self._client_ids[handle] = client_id
+        return client_id
+
+    def _client_reader_matched(self, client_id: str) -> bool:
+        if client_id in self._matched_clients:
+            return True
+        for handle in self._writer.get_matched_subscriptions():
+            endpoint = self._writer.get_matched_subscription_data(handle)
+            if endpoint is not None and _user_data_key(endpoint, "clientid") == client_id:
+                self._matched_clients.add(client_id)
+                return True
+        return False
+
+    def _replier(self, header: RequestHeader, client_id: str | None) -> Reply:
+        def reply(response: object) -> None:
+            # Discovery is not symmetric: the client may see this service before this reply writer
+            # sees the client's reply reader, and a reply written then is lost. Like rmw_send_response,
+            # wait (boundedly) for the reader of the client that asked.
+            if client_id is not None:
+                deadline = _Deadline(REPLY_MATCH_TIMEOUT)
+                pause = threading.Event()
+                while not self._client_reader_matched(client_id) and not deadline.expired():
+                    pause.wait(0.005)
+            payload = self._codec.encode_request(header, response, self.response_type)
+            self._writer.write(self._sample_type.of(payload))
+
+        return reply
+
+
+class Ros2Node:
+    """One DDS participant with ROS 2's naming, typing and QoS; owns everything made from it.
+
+    Args:
+        name: the node's name (for messages; ROS's graph topic is not published).
+        types: the type store; default :func:`~costbt_backends.ros2.interfaces.load_types`.
+        domain_id: the DDS domain; default :func:`domain_id_from_env`.
+        warn: receives non-fatal problems (dropped samples); default a logging warning.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        *,
+        types: RosTypes | None = None,
+        domain_id: int | None = None,
+        warn: Warn | None = None,
+    ) -> None:
+        """Join the domain."""
+        self.name = name
+        self.types = types if types is not None else load_types()
+        self.codec = RosCodec(self.types)
+        self.wire = WireTypes(self.types)
+        self.warn: Warn = warn if warn is not None else _LOG.warning
+        self.domain_id = domain_id if domain_id is not None else domain_id_from_env()
+        self.participant = DomainParticipant(self.domain_id, qos=Qos(Policy.Userdata(b"enclave=/;")))
+        self._owned: list[Entity] = []
+        self._topics: dict[str, Topic[Any]] = {}
+        self._ids = itertools.count(1)
+        self._guid = self.participant.get_guid().bytes
+        self._lock = threading.Lock()
+        self._closed = False
+        self._watched: dict[str, tuple[str, str, Callable[[str], None]]] = {}
+        self._reported: set[Any] = set()
+        self._publications: BuiltinDataReader | None = None
+
+    def own(self, entity: Entity) -> None:
+        """Delete ``entity`` when the node closes."""
+        with self._lock:
+            self._owned.append(entity)
+
+    def topic(self, dds_name: str, ros_type: str, profile: ros_qos.Profile, request_header: bool = False) -> Topic[Any]:
+        """The DDS topic ``dds_name`` of ``ros_type`` (one per name and node); see ``WireTypes.topic_type``.
+
+        Raises:
+            ValueError: the name is already used with another type.
+        """
+        with self._lock:
+            found = self._topics.get(dds_name)
+            sample_type = self.wire.topic_type(ros_type, request_header)
+            if found is None:
+                found = Topic(self.participant, dds_name, sample_type, qos=profile.to_dds())
+                self._topics[dds_name] = found
+            elif found.data_type is not sample_type:
+                raise ValueError(f"{dds_name} is already used with another type than {ros_type}")
+            return found
+
+    def watch_inconsistent(self, name: str, ros_type: str, callback: Callable[[str], None]) -> None:
+        """Call ``callback(name)`` once for each publisher of topic ``name`` with another type than ``ros_type``.
+
+        DDS keeps such a publisher apart (topic name and type name both have to match), so its
+        samples never arrive; this makes it visible. It reads the built-in publication topic.
+        """
+        dds_name, dds_type = topic_name(name), self.wire.topic_type(ros_type).__idl_typename__
+        with self._lock:
+            self._watched[dds_name] = (dds_type, name, callback)
+            if self._publications is not None:
+                return
+            self._publications = BuiltinDataReader(
+                self.participant,
+                BuiltinTopicDcpsPublication,
+                listener=Listener(on_data_available=self._on_publication),
+            )
+            self._owned.append(self._publications)
+        self._on_publication(self._publications)
+
+    def _on_publication(self, reader: Any) -> None:
+        if reader is None:
+            return
+        for endpoint in reader.take(N=64):
+            if not isinstance(endpoint, DcpsEndpoint):
+                continue
+            with self._lock:
+                watched = self._watched.get(endpoint.topic_name)
+                fresh = endpoint.key not in self._reported
+                if watched is not None and watched[0] != endpoint.type_name and fresh:
+                    self._reported.add(endpoint.key)
+                else:
+                    watched = None
+            if watched is not None:
+                _guarded(watched[2], watched[1], self.warn, watched[1])
+
+    def next_endpoint_id(self) -> str:
+        """A client/service id as rmw_cyclonedds writes it in USER_DATA (GUID prefix + counter)."""
+        counter = next(self._ids)
+        data = self._guid[:12] + counter.to_bytes(4, "big")
+        return f"{data[0]:02x}" + "".join(f".{b:x}" for b in data[1:])
+
+    def publisher(self, name: str, ros_type: str, profile: ros_qos.Profile = ros_qos.DEFAULT) -> Publisher:
+        """A publisher of ``ros_type`` on topic ``name``."""
+        return Publisher(self, name, ros_type, profile)
+
+    def subscription(
+        self,
+        name: str,
+        ros_type: str,
+        callback: Callable[[Any], None],
+        profile: ros_qos.Profile = ros_qos.DEFAULT,
+    ) -> Subscription:
+        """A subscription to ``ros_type`` on topic ``name``; ``callback(message)`` per valid sample."""
+        return Subscription(self, name, ros_type, callback, profile)
+
+    def client(self, name: str, request_type: str, response_type: str) -> ServiceClient:
+        """A client of service ``name``."""
+        return ServiceClient(self, name, request_type, response_type)
+
+    def service(
+        self, name: str, request_type: str, response_type: str, handler: Callable[[Any, Reply], None]
+    ) -> ServiceServer:
+        """A server of service ``name``: ``handler(request, reply)``, see :class:`ServiceServer`."""
+        return ServiceServer(self, name, request_type, response_type, handler)
+
+    def close(self) -> None:
+        """Delete every reader and writer, then the participant (idempotent)."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            owned, self._owned = self._owned, []
+            topics, self._topics = list(self._topics.values()), {}
+        for entity in reversed(owned):
+            _delete(entity)
+        for topic in topics:
+            _delete(topic)
+        _delete(self.participant)
+
+    def __enter__(self) -> Ros2Node:
+        """Use the node in a ``with`` block; it closes at the end."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the node."""
+        self.close()
+
+
+class _Deadline:
+    """Seconds left until a point on the monotonic clock (transport timeouts only, not tree time)."""
+
+    def __init__(self, seconds: float) -> None:
+        self._end = time.monotonic() + max(0.0, seconds)
+
+    def left(self) -> float:
+        """Seconds left, never negative."""
+        return max(0.0, self._end - time.monotonic())
+
+    def expired(self) -> bool:
+        """Whether no time is left."""
+        return self.left() <= 0.0

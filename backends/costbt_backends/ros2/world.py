@@ -1,0 +1,185 @@
+"""The cell's world state from ROS 2 topics, kept current for the tree's blackboard.
+
+Topics and the QoS each is read with:
+
+=================================  ==================================  ===============================
+topic                              type                                QoS
+=================================  ==================================  ===============================
+``/costbt/human/present``          ``std_msgs/msg/Bool``               sensor data (best effort, 5)
+``/costbt/human/pose``             ``geometry_msgs/msg/PoseStamped``   sensor data (best effort, 5)
+``/costbt/robot/pose``             ``geometry_msgs/msg/PoseStamped``   sensor data (best effort, 5)
+``/costbt/human/intention``        ``costbt_interfaces/msg/            default (reliable, 10): a lost
+                                   HumanIntention``                    claim would mislead the plan
+=================================  ==================================  ===============================
+
+A best-effort reader matches reliable and best-effort publishers alike; the intention reader needs a
+reliable publisher, as a lost claim must not go unnoticed. Samples that do not decode, intentions
+with an unknown code or task, and publishers of another type on these topics (reported by DDS as an
+inconsistent topic) are ignored with a warning, never raised.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from costbt_backends.ros2 import qos as ros_qos
+from costbt_backends.ros2.node import Ros2Node
+
+__all__ = [
+    "HUMAN_INTENTION",
+    "HUMAN_POSE",
+    "HUMAN_PRESENT",
+    "ROBOT_POSE",
+    "Intention",
+    "WorldSnapshot",
+    "WorldState",
+]
+
+HUMAN_PRESENT = "/costbt/human/present"
+HUMAN_POSE = "/costbt/human/pose"
+HUMAN_INTENTION = "/costbt/human/intention"
+ROBOT_POSE = "/costbt/robot/pose"
+
+BOOL = "std_msgs/msg/Bool"
+POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
+HUMAN_INTENTION_TYPE = "costbt_interfaces/msg/HumanIntention"
+
+
+class Intention:
+    """``HumanIntention`` codes."""
+
+    CLAIM = 1
+    RELEASE = 2
+    DONE = 3
+
+
+@dataclass(frozen=True)
+class WorldSnapshot:
+    """The world as last heard, in the blackboard's terms (SPEC §5); ``None`` where nothing came yet."""
+
+    human_present: bool | None = None
+    human_position: tuple[float, float, float] | None = None
+    robot_position: tuple[float, float, float] | None = None
+    task_claims: dict[str, str] = field(default_factory=dict)
+    tasks_done: tuple[str, ...] = ()
+
+
+class WorldState:
+    """Subscribes to the world topics on ``node`` and keeps a :class:`WorldSnapshot` current.
+
+    Args:
+        node: the node to subscribe on.
+        tasks: the tree's task ids; intentions about other tasks are ignored with a warning
+            (``None`` accepts any task id).
+    """
+
+    def __init__(self, node: Ros2Node, tasks: set[str] | None = None) -> None:
+        """Subscribe to the four topics."""
+        self.node = node
+        self.tasks = tasks
+        self._lock = threading.Lock()
+        self._present: bool | None = None
+        self._human: tuple[float, float, float] | None = None
+        self._robot: tuple[float, float, float] | None = None
+        self._claims: dict[str, str] = {}
+        self._done: list[str] = []
+        self._changed = threading.Condition(self._lock)
+        self._version = 0
+        self.subscriptions = [
+            node.subscription(HUMAN_PRESENT, BOOL, self._on_present, ros_qos.SENSOR_DATA),
+            node.subscription(HUMAN_POSE, POSE_STAMPED, self._on_human_pose, ros_qos.SENSOR_DATA),
+            node.subscription(ROBOT_POSE, POSE_STAMPED, self._on_robot_pose, ros_qos.SENSOR_DATA),
+            node.subscription(HUMAN_INTENTION, HUMAN_INTENTION_TYPE, self._on_intention, ros_qos.DEFAULT),
+        ]
+        for name, ros_type in (
+            (HUMAN_PRESENT, BOOL),
+            (HUMAN_POSE, POSE_STAMPED),
+            (ROBOT_POSE, POSE_STAMPED),
+            (HUMAN_INTENTION, HUMAN_INTENTION_TYPE),
+        ):
+            node.watch_inconsistent(name, ros_type, self._on_inconsistent)
+
+    def snapshot(self) -> WorldSnapshot:
+        """A copy of the current world state."""
+        with self._lock:
+            return WorldSnapshot(self._present, self._human, self._robot, dict(self._claims), tuple(self._done))
+
+    def settle(self, grace: float, timeout: float) -> None:
+        """Give the world topics a chance before the first tick.
+
+        Waits ``grace`` seconds for discovery, then up to ``timeout`` more until every topic that
+        has a publisher has delivered a sample (a publisher that is silent just costs the wait).
+        """
+        pause = threading.Event()
+        pause.wait(grace)
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if all(s.received > 0 for s in self.subscriptions if s.matched()):
+                return
+            pause.wait(0.005)
+
+    def version(self) -> int:
+        """A counter that grows with every accepted update."""
+        with self._lock:
+            return self._version
+
+    def wait_for_update(self, after: int, timeout: float) -> int:
+        """Wait up to ``timeout`` seconds for :meth:`version` to exceed ``after``; the version then."""
+        with self._changed:
+            self._changed.wait_for(lambda: self._version > after, timeout)
+            return self._version
+
+    def _bump(self) -> None:
+        self._version += 1
+        self._changed.notify_all()
+
+    def _on_present(self, message: Any) -> None:
+        with self._lock:
+            self._present = bool(message.data)
+            self._bump()
+
+    def _on_human_pose(self, message: Any) -> None:
+        position = _position(message)
+        with self._lock:
+            self._human = position
+            self._bump()
+
+    def _on_robot_pose(self, message: Any) -> None:
+        position = _position(message)
+        with self._lock:
+            self._robot = position
+            self._bump()
+
+    def _on_intention(self, message: Any) -> None:
+        task, worker, code = str(message.task_id), str(message.worker_id), int(message.intention)
+        if self.tasks is not None and task not in self.tasks:
+            self.node.warn(f"{HUMAN_INTENTION}: ignored an intention about unknown task {task!r}")
+            return
+        if not worker:
+            self.node.warn(f"{HUMAN_INTENTION}: ignored an intention without a worker_id")
+            return
+        with self._lock:
+            if code == Intention.CLAIM:
+                self._claims[task] = worker
+            elif code == Intention.RELEASE:
+                if self._claims.get(task) == worker:
+                    del self._claims[task]
+            elif code == Intention.DONE:
+                self._claims.pop(task, None)
+                if task not in self._done:
+                    self._done.append(task)
+            else:
+                self.node.warn(f"{HUMAN_INTENTION}: ignored unknown intention code {code} for {task!r}")
+                return
+            self._bump()
+
+    def _on_inconsistent(self, name: str) -> None:
+        self.node.warn(f"{name}: ignored a publisher of another type than this topic's")
+
+
+def _position(message: Any) -> tuple[float, float, float]:
+    p = message.pose.position
+    return (float(p.x), float(p.y), float(p.z))

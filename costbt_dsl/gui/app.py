@@ -1,0 +1,326 @@
+"""The ASGI app of ``costbt serve``: the worker's page, the operator's page, the API and the event stream.
+
+Routes (every one behind :class:`~costbt_dsl.gui.access.AccessMiddleware`):
+
+==================== ======= ================================================================
+``/``                GET     the worker's page (phone-sized): one button per task, presence
+``/operator``        GET     the operator's page: live costs chart, tree with statuses, trace
+``/static/…``        GET     the pages' scripts and styles (served here: no CDN)
+``/api/state``       GET     everything the pages show, as JSON (see LiveState.snapshot)
+``/api/events``      GET     Server-Sent Events: ``state`` (a snapshot) first, then one
+                             ``trace`` message per trace flush ``{"seq", "state", "events"}``
+``/api/tree.svg``    GET     the tree, nodes tagged with ``data-path``
+``/api/claim``       POST    ``{"worker": id, "task": id}`` → 202; the session queues the claim
+``/api/presence``    POST    ``{"worker": id, "present": bool}`` → 202
+==================== ======= ================================================================
+
+Refusals are JSON ``{"error": code, "message": …}`` with the status of
+:data:`costbt_dsl.gui.api_errors.STATUS`, each logged.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import math
+import time
+from collections.abc import AsyncIterator, Callable
+from dataclasses import dataclass
+from importlib.resources import files
+from typing import Any
+
+from starlette.applications import Starlette
+from starlette.middleware import Middleware
+from starlette.requests import Request
+from starlette.responses import JSONResponse, Response, StreamingResponse
+from starlette.routing import Route
+
+from costbt_dsl.gui.access import LOG, AccessMiddleware, client_host
+from costbt_dsl.gui.api_errors import ApiError
+from costbt_dsl.gui.events import CLOSED, OVERFLOW, TraceFanout
+from costbt_dsl.gui.security import RateLimiter, TokenPolicy
+from costbt_dsl.gui.session_protocol import IntentionError, LiveSession
+from costbt_dsl.gui.tree_svg import TreeDrawing
+
+__all__ = ["ServeConfig", "create_app"]
+
+#: Seconds between keep-alive comments on an idle event stream.
+KEEPALIVE_S = 15.0
+
+_STATIC_TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript", ".css": "text/css"}
+
+
+@dataclass(frozen=True)
+class ServeConfig:
+    """How the server guards itself.
+
+    Attributes:
+        token: the access token (None: only loopback clients get in).
+        loopback_exempt: loopback clients that address a loopback host need no token.
+        claim_rate: claims per second a client may make, sustained.
+        claim_burst: claims a client may make at once.
+        max_body: the largest request body accepted, in bytes.
+    """
+
+    token: str | None = None
+    loopback_exempt: bool = True
+    claim_rate: float = 0.5
+    claim_burst: int = 4
+    max_body: int = 4096
+
+
+def create_app(
+    session: LiveSession,
+    fanout: TraceFanout,
+    drawing: TreeDrawing | None,
+    config: ServeConfig,
+    *,
+    clock: Callable[[], float] = time.monotonic,
+    start_session: bool = True,
+) -> Starlette:
+    """The app for one session.
+
+    Args:
+        session: the running tree; started at the app's startup, stopped at its shutdown.
+        fanout: the stream the session writes its trace into (holds the live state).
+        drawing: the tree's SVG (None: not drawn).
+        config: the token and limits.
+        clock: monotonic seconds for the rate limiter.
+        start_session: start the session's ticking at startup (tests that step it by hand say False).
+    """
+    handlers = _Handlers(session, fanout, drawing, config, RateLimiter(config.claim_rate, config.claim_burst, clock))
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: Starlette) -> AsyncIterator[None]:
+        if start_session and not session.running:
+            session.start()
+        try:
+            yield
+        finally:
+            fanout.close()
+            await asyncio.to_thread(session.stop)
+
+    routes = [
+        Route("/", handlers.page("index.html"), methods=["GET"]),
+        Route("/operator", handlers.page("operator.html"), methods=["GET"]),
+        Route("/static/{name}", handlers.static, methods=["GET"]),
+        Route("/api/state", handlers.get_state, methods=["GET"]),
+        Route("/api/events", handlers.events, methods=["GET"]),
+        Route("/api/tree.svg", handlers.tree_svg, methods=["GET"]),
+        Route("/api/claim", handlers.claim, methods=["POST"]),
+        Route("/api/presence", handlers.presence, methods=["POST"]),
+    ]
+    policy = TokenPolicy(config.token, config.loopback_exempt)
+    return Starlette(
+        routes=routes,
+        middleware=[Middleware(AccessMiddleware, policy=policy)],
+        exception_handlers={ApiError: _api_error},
+        lifespan=lifespan,
+    )
+
+
+async def _api_error(request: Request, exc: Exception) -> Response:
+    assert isinstance(exc, ApiError)
+    LOG.warning(
+        "refused %s %s from %s: %d %s: %s",
+        request.method,
+        request.url.path,
+        client_host(request.scope) or "?",
+        exc.status,
+        exc.code,
+        exc.message,
+    )
+    return JSONResponse({"error": exc.code, "message": exc.message}, exc.status, headers=exc.headers)
+
+
+def _static_files() -> dict[str, tuple[bytes, str]]:
+    """The pages' assets from the package (``costbt_dsl.gui/static``), read once."""
+    out: dict[str, tuple[bytes, str]] = {}
+    for entry in files("costbt_dsl.gui").joinpath("static").iterdir():
+        suffix = "." + entry.name.rsplit(".", 1)[-1] if "." in entry.name else ""
+        if entry.is_file() and suffix in _STATIC_TYPES:
+            out[entry.name] = (entry.read_bytes(), _STATIC_TYPES[suffix])
+    return out
+
+
+class _Handlers:
+    """The route handlers, sharing the session, the fan-out and the limits."""
+
+    def __init__(
+        self,
+        session: LiveSession,
+        fanout: TraceFanout,
+        drawing: TreeDrawing | None,
+        config: ServeConfig,
+        limiter: RateLimiter,
+    ) -> None:
+        self.session = session
+        self.fanout = fanout
+        self.state = fanout.state
+        self.drawing = drawing
+        self.config = config
+        self.limiter = limiter
+        self.assets = _static_files()
+
+    # -- pages -----------------------------------------------------------------------------
+    def page(self, name: str) -> Callable[[Request], Any]:
+        """A handler serving the page ``name``."""
+
+        async def handler(request: Request) -> Response:
+            body, media = self.assets[name]
+            return Response(body, media_type=media, headers=_NO_CACHE)
+
+        return handler
+
+    async def static(self, request: Request) -> Response:
+        """An asset of the pages."""
+        found = self.assets.get(request.path_params["name"])
+        if found is None:
+            return JSONResponse({"error": "not-found", "message": "no such file"}, 404)
+        body, media = found
+        return Response(body, media_type=media, headers=_NO_CACHE)
+
+    # -- state -----------------------------------------------------------------------------
+    async def get_state(self, request: Request) -> Response:
+        """The live state."""
+        return JSONResponse(self._snapshot(), headers=_NO_CACHE)
+
+    def _snapshot(self) -> dict[str, Any]:
+        snap = self.state.snapshot()
+        snap["period"] = self.session.info.period
+        snap["diagram"] = self.drawing is not None and self.drawing.svg is not None
+        return snap
+
+    async def tree_svg(self, request: Request) -> Response:
+        """The tree's SVG, nodes tagged with their paths."""
+        if self.drawing is None or self.drawing.svg is None:
+            reason = self.drawing.reason if self.drawing is not None else "the tree was not drawn"
+            raise ApiError("no-diagram", reason or "the tree was not drawn")
+        return Response(self.drawing.svg, media_type="image/svg+xml", headers=_NO_CACHE)
+
+    async def events(self, request: Request) -> Response:
+        """The event stream: a ``state`` snapshot, then the trace as it is written."""
+        sub = self.fanout.subscribe(asyncio.get_running_loop())
+        first = json.dumps(self._snapshot(), separators=(",", ":"), allow_nan=False, default=str)
+
+        async def stream() -> AsyncIterator[str]:
+            try:
+                yield f"retry: 1000\nevent: state\ndata: {first}\n\n"
+                while True:
+                    try:
+                        item = await asyncio.wait_for(sub.get(), KEEPALIVE_S)
+                    except TimeoutError:
+                        yield ": keep-alive\n\n"
+                        continue
+                    if item == OVERFLOW:
+                        yield "event: overflow\ndata: {}\n\n"
+                        return
+                    if item == CLOSED:
+                        yield "event: bye\ndata: {}\n\n"
+                        return
+                    yield f"event: trace\ndata: {item}\n\n"
+            finally:
+                self.fanout.unsubscribe(sub)
+
+        return StreamingResponse(
+            stream(), media_type="text/event-stream", headers={**_NO_CACHE, "X-Accel-Buffering": "no"}
+        )
+
+    # -- intentions ------------------------------------------------------------------------
+    async def claim(self, request: Request) -> Response:
+        """Queue a worker's claim of a task."""
+        wait = self.limiter.acquire(client_host(request.scope) or "?")
+        if wait > 0:
+            raise ApiError(
+                "rate-limited",
+                f"too many claims; retry in {wait:.1f} s",
+                {"Retry-After": str(max(1, math.ceil(wait)))},
+            )
+        body = await self._json_object(request, {"worker": str, "task": str})
+        worker, task = body["worker"], body["task"]
+        self._known_worker(worker)
+        # No await between the check and note_pending: two claims of one task cannot both pass.
+        refusal = self.state.claim_refusal(task)
+        if refusal is not None:
+            raise ApiError(refusal, _REFUSALS[refusal].format(task=task))
+        try:
+            self.session.claim(worker, task)
+        except IntentionError as exc:
+            raise ApiError("unknown-task", str(exc)) from None
+        self.state.note_pending(task, worker)
+        LOG.info("claim %s by %s from %s", task, worker, client_host(request.scope) or "?")
+        return JSONResponse({"accepted": True, "worker": worker, "task": task, "tick": self.state.tick}, 202)
+
+    async def presence(self, request: Request) -> Response:
+        """Queue a change of a worker's presence."""
+        body = await self._json_object(request, {"worker": str, "present": bool})
+        worker, present = body["worker"], body["present"]
+        self._known_worker(worker)
+        try:
+            self.session.set_present(worker, present)
+        except IntentionError as exc:
+            raise ApiError("unknown-worker", str(exc)) from None
+        LOG.info("presence of %s set to %s from %s", worker, present, client_host(request.scope) or "?")
+        return JSONResponse({"accepted": True, "worker": worker, "present": present, "tick": self.state.tick}, 202)
+
+    def _known_worker(self, worker: str) -> None:
+        workers = self.session.info.workers
+        if worker not in workers:
+            raise ApiError("unknown-worker", f"unknown worker {worker!r} (workers: {', '.join(workers) or 'none'})")
+
+    async def _json_object(self, request: Request, fields: dict[str, type]) -> dict[str, Any]:
+        """The body as a JSON object with exactly ``fields`` of the given types (raises ApiError)."""
+        media = request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
+        if media != "application/json":
+            raise ApiError("unsupported-media-type", "send the body as application/json")
+        raw = await _read_body(request, self.config.max_body)
+        try:
+            data = json.loads(raw.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ApiError("bad-json", f"the body is not JSON: {exc}") from None
+        if not isinstance(data, dict):
+            raise ApiError("bad-body", f"expected a JSON object with {', '.join(fields)}")
+        unknown = sorted(set(data) - set(fields))
+        if unknown:
+            raise ApiError("bad-body", f"unknown field(s) {', '.join(map(repr, unknown))}")
+        for name, kind in fields.items():
+            value = data.get(name)
+            if value is None:
+                raise ApiError("bad-body", f"missing field {name!r}")
+            if not isinstance(value, kind) or (isinstance(value, str) and not value.strip()):
+                raise ApiError(
+                    "bad-body", f"field {name!r} must be {'a non-empty string' if kind is str else 'true or false'}"
+                )
+        return data
+
+
+_NO_CACHE = {"Cache-Control": "no-store"}
+
+_REFUSALS: dict[str, str] = {
+    "unknown-task": "unknown task {task!r}",
+    "task-done": "task {task!r} is already done",
+    "already-claimed": "task {task!r} is already claimed",
+    "robot-holds": "the robot is carrying {task!r}",
+    "run-over": "the run has ended",
+}
+
+
+async def _read_body(request: Request, limit: int) -> bytes:
+    """The body, refusing more than ``limit`` bytes (by Content-Length, and while reading)."""
+    declared = request.headers.get("content-length")
+    if declared is not None:
+        try:
+            size = int(declared)
+        except ValueError:
+            raise ApiError("bad-body", "Content-Length is not a number") from None
+        if size > limit:
+            raise ApiError("body-too-large", f"the body may have at most {limit} bytes")
+    chunks: list[bytes] = []
+    total = 0
+    async for chunk in request.stream():
+        total += len(chunk)
+        if total > limit:
+            raise ApiError("body-too-large", f"the body may have at most {limit} bytes")
+        chunks.append(chunk)
+    return b"".join(chunks)

@@ -1,0 +1,116 @@
+"""The live session of the ``sim`` backend: a thin adapter from the sim's own session to the server's protocol.
+
+:class:`costbt_backends.sim.session.SimSession` owns the tree and the cell, steps one root tick at
+a time exactly as ``costbt run --backend sim`` does, and queues the worker's intentions from other
+threads (applied at the start of the next tick through the cell's own ``claim``/``set_present``,
+so a claim from the page is the same ``task`` claim event a scripted claim is). This adapter adds
+what the server needs on top: ids checked before they are queued, a wall-clock
+:class:`~costbt_dsl.gui.ticker.Ticker` thread, and a stop that halts the tree between two ticks
+and ends the trace.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import TYPE_CHECKING
+
+from costbt_backends.sim.backend import SimBackend, build_sim, resolve_seed
+from costbt_backends.sim.session import SimSession
+from costbt_dsl.gui.events import TraceFanout
+from costbt_dsl.gui.session_protocol import SessionInfo, require_known
+from costbt_dsl.gui.sessions import SessionOptions
+from costbt_dsl.gui.ticker import Ticker
+from costbt_dsl.runtime.clock import VirtualClock
+from costbt_dsl.runtime.runner import halt_tree
+from costbt_dsl.runtime.trace import TraceWriter
+
+if TYPE_CHECKING:
+    from costbt_dsl.loader import Loaded
+
+__all__ = ["SimLiveSession", "open_sim_session"]
+
+
+def open_sim_session(loaded: Loaded, options: SessionOptions, fanout: TraceFanout) -> SimLiveSession:
+    """Build the sim cell and tree for ``options.scenario``; the trace goes into ``fanout``.
+
+    Raises:
+        DiagnosticError: the scenario is invalid or does not fit the document.
+    """
+    request = options.request()
+    scenario = SimBackend().scenario_for(request)
+    tick_mode = options.tick_mode or scenario.tick_mode or "once"
+    tree_name = loaded.main_tree or ""
+    writer = TraceWriter(fanout, tree_name, "sim", tick_mode)  # type: ignore[arg-type]
+    program = build_sim(loaded, scenario, resolve_seed(request, scenario), [writer], VirtualClock())  # type: ignore[list-item]
+    sim = SimSession(program, tick_mode, pacing="virtual", observer=writer)
+    return SimLiveSession(sim, writer, tree_name, options.speed)
+
+
+class SimLiveSession:
+    """A :class:`~costbt_dsl.gui.session_protocol.LiveSession` over a :class:`SimSession`.
+
+    Args:
+        sim: the sim's session (virtual pacing: the ticker keeps the wall-clock pace).
+        writer: the trace writer the session reports to (its ``start`` line is written).
+        tree_name: the main tree's ID.
+        speed: simulated seconds per wall second.
+    """
+
+    def __init__(self, sim: SimSession, writer: TraceWriter, tree_name: str, speed: float) -> None:
+        self.sim = sim
+        self.writer = writer
+        period = sim.program.scenario.period
+        self._info = SessionInfo(
+            tree=tree_name,
+            backend="sim",
+            tasks=tuple(sim.cell.objects),
+            workers=tuple(sim.cell.worker_ids()),
+            period=period,
+        )
+        self._ticker = Ticker(self.step, period, speed, name="costbt-sim")
+        self._stop_lock = threading.Lock()
+        self._stopped = False
+
+    @property
+    def info(self) -> SessionInfo:
+        """Tree, tasks, workers and period."""
+        return self._info
+
+    @property
+    def running(self) -> bool:
+        """True while the ticker thread lives."""
+        return self._ticker.running
+
+    def start(self) -> None:
+        """Start ticking at the requested pace."""
+        self._ticker.start()
+
+    def step(self) -> bool:
+        """One root tick; False when the run is over (the tree finished, a node raised, the duration)."""
+        if self.sim.finished:
+            return False
+        self.sim.step()
+        return not self.sim.finished
+
+    def claim(self, worker: str, task: str) -> None:
+        """Queue ``worker``'s claim of ``task`` (applied at the start of the next tick)."""
+        require_known("worker", worker, self._info.workers)
+        require_known("task", task, self._info.tasks)
+        self.sim.claim(worker, task)
+
+    def set_present(self, worker: str, present: bool) -> None:
+        """Queue ``worker`` entering or leaving the cell."""
+        require_known("worker", worker, self._info.workers)
+        self.sim.set_present(worker, bool(present))
+
+    def stop(self) -> None:
+        """Stop ticking, halt the tree (``halt_tree``; already done if a node raised), write ``end``. Idempotent."""
+        with self._stop_lock:
+            if self._stopped:
+                return
+            self._stopped = True
+        self._ticker.stop()
+        with self._ticker.lock:
+            if self.sim.error is None:
+                halt_tree(self.sim.tree, self.writer)
+            self.writer.on_end(self.sim.ticks, self.sim.status)

@@ -1,0 +1,73 @@
+"""Fixtures for the ros2 transport tests: the interface files, and a private loopback DDS domain per test.
+
+Every DDS test gets its own ``ROS_DOMAIN_ID`` and a ``CYCLONEDDS_URI`` that binds Cyclone to the
+loopback interface only, so tests neither see each other nor leave the machine; every node a test
+makes through :func:`make_node` is closed after it. cyclonedds and rosbags come with the ``[ros2]``
+extra: under CI (CI=true) their absence fails the tests, elsewhere it skips them.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import itertools
+import os
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+INTERFACES = REPO / "backends" / "costbt_interfaces"
+#: Cyclone configuration for the tests: loopback only, multicast kept for discovery on lo.
+LOOPBACK_URI = (
+    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces>"
+    "</General></Domain></CycloneDDS>"
+)
+#: Test domains are drawn from this range (ROS 2 allows 0..232; 0 is everyone's default).
+_DOMAINS = itertools.cycle(range(100 + os.getpid() % 50, 233))
+
+_MISSING = [name for name in ("cyclonedds", "rosbags") if importlib.util.find_spec(name) is None]
+if _MISSING:
+    if os.environ.get("CI") == "true":
+        raise RuntimeError(f"the ros2 tests need {', '.join(_MISSING)}: install costbt with the [ros2] extra")
+    pytest.skip(f"{', '.join(_MISSING)} not installed (the [ros2] extra)", allow_module_level=True)
+
+from costbt_backends.ros2.interfaces import RosTypes, load_types  # noqa: E402
+from costbt_backends.ros2.node import Ros2Node  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def interfaces_dir() -> Path:
+    """The costbt_interfaces colcon package in this checkout."""
+    return INTERFACES
+
+
+@pytest.fixture(scope="session")
+def types() -> RosTypes:
+    """costbt's interfaces read from the colcon package in this checkout, with ROS 2 Humble's messages."""
+    return load_types(INTERFACES)
+
+
+@pytest.fixture()
+def domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    """A fresh DDS domain id, set as ROS_DOMAIN_ID, with Cyclone restricted to loopback."""
+    domain_id = next(_DOMAINS)
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+    monkeypatch.setenv("CYCLONEDDS_URI", LOOPBACK_URI)
+    monkeypatch.setenv("COSTBT_INTERFACES_DIR", str(INTERFACES))
+    return domain_id
+
+
+@pytest.fixture()
+def make_node(domain: int, types: RosTypes) -> Iterator[Callable[..., Ros2Node]]:
+    """Makes nodes on the test's domain; closes them all afterwards."""
+    made: list[Ros2Node] = []
+
+    def make(name: str = "test", **kwargs: object) -> Ros2Node:
+        node = Ros2Node(name, types=types, domain_id=domain, **kwargs)  # type: ignore[arg-type]
+        made.append(node)
+        return node
+
+    yield make
+    for node in reversed(made):
+        node.close()

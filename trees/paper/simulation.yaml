@@ -1,0 +1,95 @@
+BTCPP_format: '4'
+main_tree_to_execute: Simulation
+trees:
+- ID: Simulation
+  root:
+    SequenceCosts:
+      name: tasks
+      tasks: press;laser;box1;box2
+      children:
+      - ReactiveFallback:
+          name: press
+          children:
+          - IsHumanDoing: {name: human_does_press, task: press}
+          - KeepRunningUntilSuccess:
+              children:
+              - PickAndPlace: {name: do_press, task: press}
+      - ReactiveFallback:
+          name: laser
+          children:
+          - IsHumanDoing: {name: human_does_laser, task: laser}
+          - KeepRunningUntilSuccess:
+              children:
+              - PickAndPlace: {name: do_laser, task: laser}
+      - ReactiveFallback:
+          name: box1
+          children:
+          - IsHumanDoing: {name: human_does_box1, task: box1}
+          - KeepRunningUntilSuccess:
+              children:
+              - PickAndPlace: {name: do_box1, task: box1}
+      - ReactiveFallback:
+          name: box2
+          children:
+          - IsHumanDoing: {name: human_does_box2, task: box2}
+          - KeepRunningUntilSuccess:
+              children:
+              - PickAndPlace: {name: do_box2, task: box2}
+comments_before_models: [' Description of Node Models (used by Groot) ']
+models:
+- kind: condition
+  ID: IsHumanDoing
+  ports:
+  - {name: task, direction: input, type: 'std::string', description: the task the worker may have taken}
+- kind: action
+  ID: PickAndPlace
+  ports:
+  - {name: task, direction: input, type: 'std::string', description: the task to carry out}
+tasks:
+- id: press
+  position: [0.5, 0, 0.95]
+  weight: 4
+  duration: 30
+  mean_duration: {robot: 33, human: 30}
+  horizontal: far
+  twist: false
+  lifts_per_minute: 2
+  hours_per_day: 2
+- id: laser
+  position: [2.5, 0, 0.95]
+  weight: 1
+  duration: 30
+  mean_duration: {robot: 36, human: 30}
+  horizontal: close
+  twist: false
+  lifts_per_minute: 2
+  hours_per_day: 2
+- id: box1
+  position: [3.5, 1, 1.6]
+  weight: 10
+  duration: 20
+  mean_duration: {robot: 26, human: 20}
+  horizontal: far
+  twist: false
+  lifts_per_minute: 1
+  hours_per_day: 2
+- id: box2
+  position: [3.5, 1, 0.3]
+  weight: 8
+  duration: 20
+  mean_duration: {robot: 30, human: 20}
+  horizontal: far
+  twist: true
+  lifts_per_minute: 1
+  hours_per_day: 2
+cost_model:
+  terms: [H, R, E, T]
+  epsilon: 0.001
+  ergonomics: wisha
+schedule:
+  rules:
+  - {name: duration only, when: weight_setting == 1, eta: 0, rho: 0, xi: 0, upsilon: 1}
+  - {name: ergonomics only, when: weight_setting == 2, eta: 0, rho: 0, xi: 1, upsilon: 0}
+  - {name: travel distances, when: weight_setting == 3, eta: 0.51, rho: 0.49, xi: 0, upsilon: 0}
+  - {name: mixed, when: weight_setting == 4, eta: 0.51, rho: 0.49, xi: 0.6, upsilon: 0.35}
+  default: {name: robot alone, eta: 0, rho: 1, xi: 0, upsilon: 0}
