@@ -10,12 +10,12 @@ from __future__ import annotations
 from importlib.metadata import version
 from typing import Any
 
+from costbt_dsl.compile.lower import LeafFactory, class_leaf_factory
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.ir.catalogue import Catalogue, NodeSpec
 from costbt_dsl.ir.document import Node, TreeDef
-from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.engine import Tree, build_tree
-from costbt_dsl.runtime.node import ActionNode, ConditionNode, Port, RuntimeNode, TreeContext
+from costbt_dsl.runtime.node import ActionNode, ConditionNode, RuntimeNode
 from costbt_dsl.runtime.status import FAILURE, IDLE, RUNNING, STATUS_NAMES, SUCCESS
 
 _FLIP = SUCCESS + FAILURE
@@ -97,18 +97,8 @@ CATALOGUE = Catalogue.builtin().with_specs(
 )
 
 
-def bench_leaf_factory(
-    spec: NodeSpec,
-    ctx: TreeContext,
-    name: str,
-    path: str,
-    bb: Blackboard,
-    ports: dict[str, Port],
-    span: SourceSpan,
-) -> RuntimeNode | None:
-    """Leaf implementations for the bench trees."""
-    cls = LEAVES.get(spec.id)
-    return cls(ctx, name, spec.id, path, bb, ports, (), span) if cls is not None else None
+#: Leaf implementations for the bench trees.
+bench_leaf_factory: LeafFactory = class_leaf_factory(LEAVES)
 
 
 def to_ir(desc: list) -> Node:

@@ -63,6 +63,18 @@ class Backend(Protocol):
         ...
 
 
+def effective_tick_mode(backend: Backend, request: RunRequest) -> str:
+    """The tick mode a run of ``request`` will use: a backend's script or scenario may set it (SPEC.md §8).
+
+    A backend tells through an optional ``tick_mode(request)`` method; without one, the request's.
+
+    Raises:
+        DiagnosticError: the backend's script or scenario is invalid.
+    """
+    method = getattr(backend, "tick_mode", None)
+    return str(method(request)) if callable(method) else request.options.tick_mode
+
+
 @dataclass(frozen=True)
 class BackendInfo:
     """A discovered backend: its name, entry point, and (once loaded) the object or the load error."""

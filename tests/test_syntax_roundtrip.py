@@ -1,10 +1,11 @@
 """XML ⇄ YAML ⇄ DSL: every document survives every syntax, with the same IR (spans aside).
 
 Three sources of documents: the trees of ``trees/``, every corpus file that reads without error, and
-random documents (hypothesis) with trees, subtrees, explicit and compact nodes, ports, scripts, node
-models, tasks, cost models and weight schedules. A random document is first written as XML and read
-back, so that it is a document the XML front end makes (the field order of its tasks, say); then it goes
-through every chain of syntaxes and must come back the same.
+random documents (hypothesis) with leading comments, trees, subtrees, explicit and compact nodes,
+ports, scripts, node models, tasks, cost models and weight schedules, in v4 and v3 (no ``BTCPP_format``).
+A random document is first written as XML and read back, so that it is a document the XML front end
+makes (the field order of its tasks, say); then it goes through every chain of syntaxes and must come
+back the same.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from syntax_corpus import assert_converted_files_validate_the_same, corpus_files, corpus_files_if_present
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, has_errors
 from costbt_dsl.frontends import parse_cbt_string, parse_xml_file, parse_xml_string, parse_yaml_string
@@ -24,10 +26,8 @@ from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
 from costbt_dsl.frontends.writers.compare import ir_difference
 from costbt_dsl.ir.document import Attribute, Document, Node, NodeModel, PortModel, TreeDef
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
-from costbt_dsl.loader import load
 
 REPO = Path(__file__).resolve().parents[1]
-CORPUS = REPO.parent / "shared" / "corpus" / "btcpp-xml"
 TREES = sorted(str(p) for p in REPO.glob("trees/**/*.xml") if len(p.suffixes) == 1)
 
 Reader = Callable[..., tuple[Document | None, list[Diagnostic]]]
@@ -37,15 +37,6 @@ SYNTAXES: dict[str, tuple[Callable[[Document], str], Reader]] = {
     "cbt": (write_cbt, parse_cbt_string),
 }
 CHAINS = [("cbt",), ("yaml",), ("cbt", "xml"), ("cbt", "yaml"), ("yaml", "cbt"), ("cbt", "yaml", "xml", "cbt")]
-
-
-def corpus_files() -> list[str]:
-    """Every XML file of the shared corpus (a failure under CI when the corpus is missing)."""
-    if not CORPUS.is_dir():
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"the shared corpus is missing: {CORPUS}")
-        pytest.skip(f"the shared corpus is not here: {CORPUS}")
-    return sorted(str(p) for p in CORPUS.rglob("*.xml"))
 
 
 def through(doc: Document, chain: tuple[str, ...], path: str) -> Document:
@@ -194,12 +185,13 @@ def documents(draw: st.DrawFn) -> Document:
         cost_model = CostModel(terms, draw(_POSITIVE), draw(st.sampled_from(["wisha", "niosh"])), "robot")
     return Document(
         path="gen.xml",
-        format_version="4",
+        format_version=draw(st.sampled_from(["4", None])),
         main_tree=draw(st.none() | st.sampled_from(tree_ids)),
         trees=trees,
         models=tuple(draw(st.lists(_model(), max_size=3))),
         includes=(),
         span=SPAN,
+        comments_before=tuple(draw(st.lists(_COMMENT, max_size=2))),
         comments_before_models=tuple(draw(st.lists(_COMMENT, max_size=1))),
         comments_end=tuple(draw(st.lists(_COMMENT, max_size=1))),
         has_models_element=draw(st.booleans()),
@@ -217,29 +209,11 @@ def test_random_documents_through_every_syntax(generated: Document) -> None:
     assert doc is not None
     assert_all_chains(doc, "gen.xml")
     assert [t.id for t in doc.trees] == [t.id for t in generated.trees]
+    assert doc.comments_before == generated.comments_before  # the XML writer and reader keep them as made
     assert len(doc.tasks) == len(generated.tasks) and (doc.schedule is None) == (generated.schedule is None)
-
-
-def _codes(diagnostics: list[Diagnostic]) -> list[str]:
-    return sorted(d.code for d in diagnostics)
 
 
 def test_the_validator_says_the_same_of_the_dsl(tmp_path: Path) -> None:
     """A tree converted to the DSL validates the same: same codes (the XML front end's own aside)."""
-    files = TREES + (corpus_files() if CORPUS.is_dir() or os.environ.get("CI") == "true" else [])
-    checked = 0
-    for path in files:
-        doc, diagnostics = parse_xml_file(path)
-        if doc is None or has_errors(diagnostics) or doc.includes:
-            continue
-        target = tmp_path / f"{checked}.cbt"
-        target.write_text(write_cbt(doc), encoding="utf-8")
-        for allow_unknown in (False, True):
-            xml, cbt = load(path, allow_unknown=allow_unknown), load(str(target), allow_unknown=allow_unknown)
-            expected = [c for c in _codes(xml.diagnostics) if not c.startswith("XML")]
-            assert _codes(cbt.diagnostics) == expected, path
-            assert (cbt.ok, cbt.main_tree) == (xml.ok, xml.main_tree), path
-            for d in cbt.diagnostics:
-                assert d.span.path == str(target) or not d.span.path.endswith(".cbt"), d
-        checked += 1
+    checked = assert_converted_files_validate_the_same(TREES + corpus_files_if_present(), tmp_path, write_cbt, ".cbt")
     assert checked >= len(TREES)

@@ -1,3 +1,4 @@
+comments: [' A first tree: fetch an object while the cell is safe, retrying the grasp. ']
 BTCPP_format: '4'
 main_tree_to_execute: Fetch
 trees:

@@ -2,21 +2,31 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Collection, Iterable
 from enum import Enum
-from typing import NoReturn, TypeVar
+from typing import IO, TYPE_CHECKING, Annotated, NoReturn, TypeVar
 
 import typer
 
 from costbt_dsl.diagnostics import (
     Diagnostic,
     DiagnosticError,
+    SourceSpan,
+    error,
     has_errors,
     render_concise,
     render_full,
     render_json,
+    sort_key,
 )
+
+if TYPE_CHECKING:
+    from costbt_dsl.backend import Backend
+    from costbt_dsl.ir.document import Document
+    from costbt_dsl.loader import Loaded
 
 EXIT_OK = 0
 EXIT_INVALID = 1
@@ -25,6 +35,15 @@ EXIT_FAILURE = 3
 EXIT_RAISED = 4
 
 T = TypeVar("T")
+
+#: The ``--allow-unknown`` option every command that loads a document takes.
+AllowUnknownOption = Annotated[
+    bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
+]
+#: The ``-o``/``--output`` option of commands that print one text or write it to a file.
+OutputFileOption = Annotated[
+    str | None, typer.Option("-o", "--output", help="Write here instead of to stdout.", metavar="OUT")
+]
 
 
 class OutputFormat(str, Enum):
@@ -70,3 +89,76 @@ def guarded(fn: Callable[[], T], fmt: OutputFormat = OutputFormat.text) -> T:
 def exit_for(diags: list[Diagnostic]) -> int:
     """1 when any diagnostic is an error, else 0."""
     return EXIT_INVALID if has_errors(diags) else EXIT_OK
+
+
+def load_backend(name: str) -> Backend:
+    """The backend called ``name``, ready to run here; an unknown or unusable one is a usage error (exit 2)."""
+    from costbt_dsl.backend import BackendNotFound, load
+
+    try:
+        backend = load(name)
+    except BackendNotFound as exc:
+        usage_error(str(exc))
+    reason = backend.check()
+    if reason:
+        usage_error(f"backend '{name}' cannot run here: {reason}")
+    return backend
+
+
+def load_for_run(
+    file: str, known_leaves: Collection[str], allow_unknown: bool, fmt: OutputFormat
+) -> tuple[Loaded, list[Diagnostic]]:
+    """Load ``file`` for a backend whose scripted or simulated leaves are ``known_leaves``.
+
+    Node IDs without a model are accepted when the backend names leaves or ``--allow-unknown`` is
+    given (a warning each only with the option). Errors are printed and exit 1; the other
+    diagnostics come back sorted by place, for the caller to print.
+    """
+    from costbt_dsl.loader import load
+
+    loaded = load(
+        file,
+        allow_unknown=bool(known_leaves) or allow_unknown,
+        known_leaves=known_leaves,
+        warn_unknown=allow_unknown,
+    )
+    diags = sorted(loaded.diagnostics, key=sort_key)
+    if has_errors(diags):
+        fail(diags, fmt)
+    return loaded, diags
+
+
+def open_trace(stack: contextlib.ExitStack, path: str, fmt: OutputFormat) -> IO[str]:
+    """``path`` opened for writing a trace, closed with ``stack``; a file that cannot be written is RUN002, exit 1."""
+    try:
+        return stack.enter_context(open(path, "w", encoding="utf-8"))
+    except OSError as exc:
+        fail([error("RUN002", f"cannot write the trace: {exc}", SourceSpan(path, 1, 1))], fmt)
+
+
+def read_document(path: str) -> Document:
+    """The document at ``path`` in any syntax; one that cannot be read prints its diagnostics and exits 1.
+
+    Warnings are printed (each once, sorted by place) and the document is returned.
+    """
+    from costbt_dsl.frontends import load_document
+
+    document, diagnostics = load_document(path)
+    diagnostics = sorted(dict.fromkeys(diagnostics), key=sort_key)
+    if document is None or has_errors(diagnostics):
+        fail(diagnostics, OutputFormat.text)
+    print_diagnostics(diagnostics, OutputFormat.text)
+    return document
+
+
+def write_text(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` (folders made, ``\\n`` line ends); a failure prints one line and exits 3."""
+    try:
+        directory = os.path.dirname(path)
+        if directory:
+            os.makedirs(directory, exist_ok=True)
+        with open(path, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+    except OSError as exc:
+        sys.stderr.write(f"error: cannot write {path}: {exc.strerror or exc}\n")
+        raise typer.Exit(EXIT_FAILURE) from None

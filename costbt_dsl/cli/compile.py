@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, guarded, print_diagnostics, usage_error
+from costbt_dsl.cli.common import EXIT_INVALID, AllowUnknownOption, guarded, print_diagnostics, usage_error
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -89,9 +89,7 @@ def compile_cmd(
     emit: Annotated[
         str, typer.Option("--emit", help="Comma-separated outputs: " + ",".join(EMITS) + ".", metavar="LIST")
     ] = "graph",
-    allow_unknown: Annotated[
-        bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
-    ] = False,
+    allow_unknown: AllowUnknownOption = False,
 ) -> None:
     """Compile a document into its executable tree graph (NAME.graph.json) and, on request, more.
 

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, guarded, usage_error
+from costbt_dsl.cli.common import EXIT_INVALID, AllowUnknownOption, guarded, usage_error
 from costbt_dsl.cli.compile import load_tree_graph
 from costbt_dsl.render.layout import COLLAPSE_THRESHOLD, Style
 
@@ -52,9 +52,7 @@ def diagram(
     at: Annotated[
         int | None, typer.Option("--at", help="With --trace: draw the state after this root tick.", metavar="TICK")
     ] = None,
-    allow_unknown: Annotated[
-        bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
-    ] = False,
+    allow_unknown: AllowUnknownOption = False,
 ) -> None:
     """Draw a tree. The textbook style uses the paper's notation: → sequence, ? fallback, ⇒ parallel,
     →$ SequenceCosts, R? reactive fallback, R→ reactive sequence, ↻ KeepRunningUntilSuccess;

@@ -14,13 +14,16 @@ from costbt_dsl.cli.common import (
     EXIT_FAILURE,
     EXIT_OK,
     EXIT_RAISED,
+    AllowUnknownOption,
     OutputFormat,
     fail,
     guarded,
+    load_backend,
+    load_for_run,
+    open_trace,
     print_diagnostics,
-    usage_error,
 )
-from costbt_dsl.diagnostics import SourceSpan, error, has_errors, sort_key
+from costbt_dsl.diagnostics import SourceSpan, error
 from costbt_dsl.runtime.status import FAILURE, status_name
 
 
@@ -51,9 +54,13 @@ def run(
     seed: Annotated[
         int | None, typer.Option("--seed", help="Random seed (sim; default: the scenario's, else 0).")
     ] = None,
-    allow_unknown: Annotated[
-        bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
-    ] = False,
+    period: Annotated[
+        float | None,
+        typer.Option(
+            "--period", min=0.001, help="ros2: wall seconds per root tick (default: the scenario's, or 0.01)."
+        ),
+    ] = None,
+    allow_unknown: AllowUnknownOption = False,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full or json.")] = OutputFormat.text,
 ) -> None:
     """Execute a tree on a backend. Exit 0 ok, 1 invalid input, 3 the tree ended in FAILURE, 4 a node raised.
@@ -65,18 +72,11 @@ def run(
 
         costbt run trees/hello.xml --backend dry-run --script trees/hello.script.yaml --trace out/hello.jsonl
     """
-    from costbt_dsl.backend import BackendNotFound, RunRequest, load
-    from costbt_dsl.loader import load as load_document
+    from costbt_dsl.backend import RunRequest, effective_tick_mode
     from costbt_dsl.runtime.runner import RunOptions
     from costbt_dsl.runtime.trace import TraceWriter
 
-    try:
-        be = load(backend)
-    except BackendNotFound as exc:
-        usage_error(str(exc))
-    reason = be.check()
-    if reason:
-        usage_error(f"backend '{backend}' cannot run here: {reason}")
+    be = load_backend(backend)
     request = RunRequest(
         options=RunOptions(ticks=ticks, until_done=until_done, tick_mode=(tick_mode or TickMode.once).value),
         script=script,
@@ -86,18 +86,10 @@ def run(
         allow_unknown=allow_unknown,
         ticks_given=ticks is not None,
         tick_mode_given=tick_mode is not None,
-        extra={"seed_given": seed is not None},
+        extra={"seed_given": seed is not None, **({"period": period} if period is not None else {})},
     )
     scripted = guarded(lambda: be.leaf_names(request), fmt)
-    loaded = load_document(
-        file,
-        allow_unknown=True if scripted or allow_unknown else False,
-        known_leaves=scripted,
-        warn_unknown=allow_unknown,
-    )
-    diags = sorted(loaded.diagnostics, key=sort_key)
-    if has_errors(diags):
-        fail(diags, fmt)
+    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt)
     print_diagnostics(diags, fmt)
     if plots and not trace:  # the plots are drawn from the trace
         trace = os.path.join(plots, "trace.jsonl")
@@ -106,13 +98,9 @@ def run(
         except OSError as exc:
             fail([error("RUN003", f"cannot create the plots folder: {exc}", SourceSpan(plots, 1, 1))], fmt)
     with contextlib.ExitStack() as stack:
-        stream: IO[str] | None = None
-        if trace:
-            try:
-                stream = stack.enter_context(open(trace, "w", encoding="utf-8"))
-            except OSError as exc:
-                fail([error("RUN002", f"cannot write the trace: {exc}", SourceSpan(trace, 1, 1))], fmt)
-        writer = TraceWriter(stream, loaded.main_tree or "", backend, request.options.tick_mode) if stream else None
+        stream: IO[str] | None = open_trace(stack, trace, fmt) if trace else None
+        mode = guarded(lambda: effective_tick_mode(be, request), fmt) if stream else ""
+        writer = TraceWriter(stream, loaded.main_tree or "", backend, mode) if stream else None
         outcome = guarded(lambda: be.run(loaded, request, writer), fmt)
     if plots and trace:
         from costbt_dsl.plot import write_plots

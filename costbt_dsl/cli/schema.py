@@ -8,33 +8,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_FAILURE, OutputFormat, fail, print_diagnostics, usage_error
-from costbt_dsl.diagnostics import has_errors, sort_key
-from costbt_dsl.ir.document import Document
-
-
-def _document(path: str) -> Document:
-    """The document at ``path``; a file that cannot be read prints its diagnostics and exits 1."""
-    from costbt_dsl.frontends import load_document
-
-    document, diagnostics = load_document(path)
-    diagnostics = sorted(dict.fromkeys(diagnostics), key=sort_key)
-    if document is None or has_errors(diagnostics):
-        fail(diagnostics, OutputFormat.text)
-    print_diagnostics(diagnostics, OutputFormat.text)
-    return document
-
-
-def _write(path: str, text: str) -> None:
-    try:
-        directory = os.path.dirname(path)
-        if directory:
-            os.makedirs(directory, exist_ok=True)
-        with open(path, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-    except OSError as exc:
-        sys.stderr.write(f"error: cannot write {path}: {exc.strerror or exc}\n")
-        raise typer.Exit(EXIT_FAILURE) from None
+from costbt_dsl.cli.common import OutputFileOption, read_document, usage_error, write_text
 
 
 def schema(
@@ -46,9 +20,7 @@ def schema(
     json_schema: Annotated[
         bool, typer.Option("--json-schema", help="Write the JSON Schema (draft-07) of the YAML syntax.")
     ] = False,
-    output: Annotated[
-        str | None, typer.Option("-o", "--output", help="Write here instead of to stdout.", metavar="OUT")
-    ] = None,
+    output: OutputFileOption = None,
 ) -> None:
     """Print the XSD (XML) or the JSON Schema (YAML) of costbt documents, generated from the node catalogue.
 
@@ -72,7 +44,7 @@ def schema(
         usage_error("give exactly one of --xsd and --json-schema")
     if output is not None and xsd and os.path.basename(output) == COSTBT_XSD_FILE:
         usage_error(f"{COSTBT_XSD_FILE} is the name of the extension schema written beside OUT; choose another")
-    document = _document(file) if file is not None else None
+    document = read_document(file) if file is not None else None
     if json_schema:
         data = generic_json_schema() if document is None else document_json_schema(document)
         text = render_json_schema(data)
@@ -81,6 +53,6 @@ def schema(
     if output is None:
         sys.stdout.write(text)
         return
-    _write(output, text)
+    write_text(output, text)
     if xsd:
-        _write(os.path.join(os.path.dirname(output), COSTBT_XSD_FILE), render_xsd(costbt_xsd()))
+        write_text(os.path.join(os.path.dirname(output), COSTBT_XSD_FILE), render_xsd(costbt_xsd()))

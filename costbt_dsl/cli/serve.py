@@ -1,4 +1,4 @@
-"""``costbt serve FILE --backend sim [--scenario SC.yaml] [--host H] [--port P]``: the worker's page.
+"""``costbt serve FILE --backend sim|ros2 [--scenario SC.yaml] [--host H] [--port P]``: the worker's page.
 
 Runs the tree on the backend at wall-clock pace and serves the worker's page (``/``) and the
 operator's page (``/operator``) until Ctrl-C or SIGTERM, which halt the tree (the trace gets
@@ -17,8 +17,19 @@ from typing import IO, Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_OK, OutputFormat, fail, guarded, print_diagnostics, usage_error
-from costbt_dsl.diagnostics import SourceSpan, error, has_errors, sort_key
+from costbt_dsl.cli.common import (
+    EXIT_OK,
+    AllowUnknownOption,
+    OutputFormat,
+    fail,
+    guarded,
+    load_backend,
+    load_for_run,
+    open_trace,
+    print_diagnostics,
+    usage_error,
+)
+from costbt_dsl.diagnostics import SourceSpan, error
 
 __all__ = ["serve"]
 
@@ -28,20 +39,22 @@ SERVE_BACKENDS = ("sim", "ros2")
 
 def serve(
     file: Annotated[str, typer.Argument(help="The document to run.", metavar="FILE")],
-    backend: Annotated[str, typer.Option("--backend", help="sim (ros2 once its live session exists).")] = "sim",
-    scenario: Annotated[str | None, typer.Option("--scenario", help="sim scenario (YAML).")] = None,
+    backend: Annotated[str, typer.Option("--backend", help="sim, or ros2 (a ROS 2 robot over Cyclone DDS).")] = "sim",
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", help="sim scenario (YAML); on ros2 its workers and period.")
+    ] = None,
     host: Annotated[
         str, typer.Option("--host", help="Address to listen on; anything but loopback needs the printed token.")
     ] = "127.0.0.1",
     port: Annotated[int, typer.Option("--port", min=0, max=65535, help="TCP port (0: any free port).")] = 8000,
     speed: Annotated[
-        float, typer.Option("--speed", min=0.01, max=1000.0, help="Backend seconds per wall second (sim).")
+        float, typer.Option("--speed", min=0.01, max=1000.0, help="Backend seconds per wall second (sim only).")
     ] = 1.0,
-    seed: Annotated[int | None, typer.Option("--seed", help="Random seed (sim; wins over the scenario's).")] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", help="Random seed (sim only; wins over the scenario's).")
+    ] = None,
     trace: Annotated[str | None, typer.Option("--trace", help="Also write the JSON Lines trace here.")] = None,
-    allow_unknown: Annotated[
-        bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
-    ] = False,
+    allow_unknown: AllowUnknownOption = False,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="Diagnostics: text, full or json.")] = (
         OutputFormat.text
     ),
@@ -59,7 +72,6 @@ def serve(
         from costbt_dsl.gui.server import BindError, bind, make_server
     except ImportError as exc:
         usage_error(f"costbt serve needs the [gui] extra (pip install 'costbt[gui]'): {exc}")
-    from costbt_dsl.backend import BackendNotFound, load
     from costbt_dsl.compile.graph import graph_from_loaded
     from costbt_dsl.gui.app import ServeConfig, create_app
     from costbt_dsl.gui.events import TraceFanout
@@ -67,24 +79,14 @@ def serve(
     from costbt_dsl.gui.security import new_token
     from costbt_dsl.gui.sessions import SessionOptions, SessionUnavailable, open_session
     from costbt_dsl.gui.tree_svg import draw_tree
-    from costbt_dsl.loader import load as load_document
 
     if backend not in SERVE_BACKENDS:
         usage_error(f"costbt serve drives {' or '.join(SERVE_BACKENDS)}, not '{backend}'")
-    try:
-        be = load(backend)
-    except BackendNotFound as exc:
-        usage_error(str(exc))
-    reason = be.check()
-    if reason:
-        usage_error(f"backend '{backend}' cannot run here: {reason}")
+    be = load_backend(backend)
     options = SessionOptions(scenario=scenario, seed=seed, speed=speed, allow_unknown=allow_unknown)
     known = guarded(lambda: options.leaf_names(be), fmt)
-    loaded = load_document(
-        file, allow_unknown=True if known or allow_unknown else False, known_leaves=known, warn_unknown=allow_unknown
-    )
-    diags = sorted(loaded.diagnostics, key=sort_key)
-    if has_errors(diags) or loaded.document is None or loaded.main_tree is None:
+    loaded, diags = load_for_run(file, known, allow_unknown, fmt)
+    if loaded.document is None or loaded.main_tree is None:
         fail(diags or [error("BLD001", "no main tree to run", SourceSpan(file, 1, 1))], fmt)
     print_diagnostics(diags, fmt)
     doc, main = loaded.document, loaded.main_tree
@@ -95,12 +97,7 @@ def serve(
         usage_error(str(exc))
     with contextlib.ExitStack() as stack:
         stack.callback(sock.close)
-        tee: IO[str] | None = None
-        if trace:
-            try:
-                tee = stack.enter_context(open(trace, "w", encoding="utf-8"))
-            except OSError as exc:
-                fail([error("RUN002", f"cannot write the trace: {exc}", SourceSpan(trace, 1, 1))], fmt)
+        tee: IO[str] | None = open_trace(stack, trace, fmt) if trace else None
         drawing = draw_tree(graph)
         state = LiveState([t.id for t in doc.task_list()], (), main, backend)
         fanout = TraceFanout(state, tee)

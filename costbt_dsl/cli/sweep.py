@@ -9,8 +9,18 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, EXIT_USAGE, OutputFormat, fail, print_diagnostics, usage_error
-from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error, has_errors, sort_key, warning
+from costbt_dsl.cli.common import (
+    EXIT_INVALID,
+    EXIT_USAGE,
+    AllowUnknownOption,
+    OutputFormat,
+    fail,
+    guarded,
+    load_backend,
+    load_for_run,
+    print_diagnostics,
+)
+from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error, has_errors, warning
 
 if TYPE_CHECKING:
     from costbt_dsl.sweep.grid import GridAxis
@@ -52,9 +62,7 @@ def sweep(
     ticks: Annotated[
         int | None, typer.Option("--ticks", min=1, help="Root tick calls per run (default: until done).")
     ] = None,
-    allow_unknown: Annotated[
-        bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
-    ] = False,
+    allow_unknown: AllowUnknownOption = False,
     fmt: Annotated[
         OutputFormat, typer.Option("--format", help="text, full or json (diagnostics).")
     ] = OutputFormat.text,
@@ -72,8 +80,7 @@ def sweep(
         costbt sweep trees/paper/experiment.xml --scenario trees/paper/cooperative.scenario.yaml
         --grid "eta=0:1:0.25" --grid "xi=0,0.6" --seeds 0,1 -o out/sweep
     """
-    from costbt_dsl.backend import BackendNotFound, RunRequest, load
-    from costbt_dsl.loader import load as load_document
+    from costbt_dsl.backend import RunRequest
     from costbt_dsl.runtime.runner import RunOptions
     from costbt_dsl.sweep.grid import expand, parse_grid, parse_seeds
     from costbt_dsl.sweep.overrides import resolve_rules
@@ -87,28 +94,14 @@ def sweep(
     except DiagnosticError as exc:
         print_diagnostics(exc.diagnostics, fmt)
         raise typer.Exit(EXIT_USAGE) from None
-    try:
-        be = load(backend)
-    except BackendNotFound as exc:
-        usage_error(str(exc))
-    reason = be.check()
-    if reason:
-        usage_error(f"backend '{backend}' cannot run here: {reason}")
+    be = load_backend(backend)
     request = RunRequest(options=RunOptions(ticks=ticks), script=script, scenario=scenario, allow_unknown=allow_unknown)
-    try:
-        scripted = be.leaf_names(request)
-    except DiagnosticError as exc:
-        fail(exc.diagnostics, fmt)
-    loaded = load_document(
-        file, allow_unknown=bool(scripted) or allow_unknown, known_leaves=scripted, warn_unknown=allow_unknown
-    )
-    diags = sorted(loaded.diagnostics, key=sort_key)
-    if has_errors(diags) or loaded.document is None:
+    scripted = guarded(lambda: be.leaf_names(request), fmt)
+    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt)
+    if loaded.document is None:
         fail(diags, fmt)
-    try:
-        rules = resolve_rules(loaded.document, rule or [])
-    except DiagnosticError as exc:
-        fail(exc.diagnostics, fmt)
+    document = loaded.document
+    rules = guarded(lambda: resolve_rules(document, rule or []), fmt)
     options = BackendOptions(os.path.abspath(file), backend, scenario, script, ticks, allow_unknown)
     progress = Progress(len(points), sys.stderr)
     results = run_sweep(

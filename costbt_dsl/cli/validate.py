@@ -7,15 +7,13 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import OutputFormat, exit_for, print_diagnostics
+from costbt_dsl.cli.common import AllowUnknownOption, OutputFormat, exit_for, print_diagnostics
 from costbt_dsl.diagnostics import sort_key
 
 
 def validate(
     files: Annotated[list[str], typer.Argument(help="Documents to check (.xml).", metavar="FILE...")],
-    allow_unknown: Annotated[
-        bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
-    ] = False,
+    allow_unknown: AllowUnknownOption = False,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full (with source and caret) or json.")] = (
         OutputFormat.text
     ),

@@ -1,20 +1,28 @@
-"""From a loaded document to a ready :class:`~costbt_dsl.runtime.engine.Tree` (what backends call)."""
+"""From a loaded document to a ready :class:`~costbt_dsl.runtime.engine.Tree` (what backends call).
+
+:func:`build_program` takes any leaf factory; :func:`build_with_leaves` the common case, a table of
+leaf classes that share the backend's objects through ``ctx.services``. Such leaves find those
+objects with :func:`leaf_service` and their required ports with :func:`required_port`, both in
+``setup()``, so that a leaf of another backend or a missing port is a located ``BLD001``.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING, TypeVar
 
-from costbt_dsl.compile.lower import LeafFactory, LoweringError
+from costbt_dsl.compile.lower import LeafClasses, LeafFactory, LoweringError, class_leaf_factory
 from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
 from costbt_dsl.ir.document import Document
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import Clock
 from costbt_dsl.runtime.engine import Tree, build_tree
-from costbt_dsl.runtime.node import Observer
+from costbt_dsl.runtime.node import Observer, Port, RuntimeNode
 
 if TYPE_CHECKING:
     from costbt_dsl.loader import Loaded
+
+S = TypeVar("S")
 
 
 def build_program(
@@ -53,6 +61,53 @@ def build_program(
     if doc.task_list():
         install_cost_model(tree, doc)
     return tree
+
+
+def build_with_leaves(
+    loaded: Loaded,
+    leaves: LeafClasses,
+    services: Mapping[str, object] | None = None,
+    *,
+    clock: Clock | None = None,
+    blackboard: Blackboard | None = None,
+    observers: Iterable[Observer] = (),
+) -> Tree:
+    """:func:`build_program` with the leaf classes ``leaves`` sharing ``services``.
+
+    The services are in ``ctx.services`` while the leaves are built and in the tree's context
+    afterwards (also when the tree has none of the leaves).
+
+    Raises:
+        DiagnosticError: as :func:`build_program` (a leaf's missing port included).
+    """
+    factory = class_leaf_factory(leaves, services)
+    tree = build_program(loaded, factory, clock=clock, blackboard=blackboard, observers=observers)
+    tree.ctx.services.update(services or {})
+    return tree
+
+
+def leaf_service(node: RuntimeNode, key: str, kind: type[S], backend: str) -> S:
+    """The ``kind`` object a backend shares with its leaves under ``ctx.services[key]``.
+
+    Raises:
+        NodeRuntimeError: it is not there: ``node`` is a leaf of ``backend`` built by another backend.
+    """
+    found = node.ctx.services.get(key)
+    if not isinstance(found, kind):
+        raise node.fail(f"'{node.id}' is a {backend} leaf and runs only on the {backend} backend")
+    return found
+
+
+def required_port(node: RuntimeNode, name: str) -> Port:
+    """The port ``name`` of ``node``, which must be set.
+
+    Raises:
+        NodeRuntimeError: the node has no such port, or it is not set.
+    """
+    port = node.ports.get(name)
+    if port is None or not port.is_set:
+        raise node.fail(f"'{node.id}' needs the port '{name}'")
+    return port
 
 
 def install_cost_model(tree: Tree, doc: Document) -> None:

@@ -21,7 +21,7 @@ import dataclasses
 import json
 import types
 import typing
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from functools import cache
 from typing import Any, Literal, Union
 
@@ -177,6 +177,16 @@ def _json_name(value: object) -> str:
     return "an object"
 
 
+#: The IR's scalar types: whether a JSON value is one, and what an error says was expected.
+_SCALARS: dict[type, tuple[Callable[[object], bool], str]] = {
+    type(None): (lambda v: v is None, "null"),
+    bool: (lambda v: isinstance(v, bool), "a boolean"),
+    int: (lambda v: isinstance(v, int) and not isinstance(v, bool), "an integer"),
+    float: (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool), "a number"),
+    str: (lambda v: isinstance(v, str), "a string"),
+}
+
+
 def _decode(value: object, tp: object, at: Pointer) -> object:
     """``value`` decoded as type ``tp``, or ``GraphFormatError`` at ``at``."""
     origin = typing.get_origin(tp)
@@ -202,25 +212,11 @@ def _decode(value: object, tp: object, at: Pointer) -> object:
         return tuple(_decode(v, a, (*at, i)) for i, (v, a) in enumerate(zip(value, args, strict=True)))
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         return _decode_object(value, tp, at)
-    if tp is type(None):
-        if value is not None:
-            raise GraphFormatError("GRAPH005", f"expected null, found {_json_name(value)}", at)
-        return None
-    if tp is bool:
-        if not isinstance(value, bool):
-            raise GraphFormatError("GRAPH005", f"expected a boolean, found {_json_name(value)}", at)
-        return value
-    if tp is int:
-        if not isinstance(value, int) or isinstance(value, bool):
-            raise GraphFormatError("GRAPH005", f"expected an integer, found {_json_name(value)}", at)
-        return value
-    if tp is float:
-        if not isinstance(value, (int, float)) or isinstance(value, bool):
-            raise GraphFormatError("GRAPH005", f"expected a number, found {_json_name(value)}", at)
-        return value
-    if tp is str:
-        if not isinstance(value, str):
-            raise GraphFormatError("GRAPH005", f"expected a string, found {_json_name(value)}", at)
+    scalar = _SCALARS.get(tp) if isinstance(tp, type) else None
+    if scalar is not None:
+        fits, expected = scalar
+        if not fits(value):
+            raise GraphFormatError("GRAPH005", f"expected {expected}, found {_json_name(value)}", at)
         return value
     # not reached for the IR's own types
     raise GraphFormatError("GRAPH005", f"cannot decode a value of type {_type_name(tp)}", at)
@@ -228,15 +224,10 @@ def _decode(value: object, tp: object, at: Pointer) -> object:
 
 def _shape_fits(value: object, tp: object) -> bool:
     """Whether ``value``'s JSON shape matches ``tp`` (to pick the branch of a union)."""
-    if tp is type(None):
-        return value is None
-    if tp is bool:
-        return isinstance(value, bool)
-    if tp is int:
-        return isinstance(value, int) and not isinstance(value, bool)
-    if tp is float:
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
-    if tp is str or typing.get_origin(tp) is Literal:
+    scalar = _SCALARS.get(tp) if isinstance(tp, type) else None
+    if scalar is not None:
+        return scalar[0](value)
+    if typing.get_origin(tp) is Literal:
         return isinstance(value, str)
     if typing.get_origin(tp) is tuple:
         return isinstance(value, list)

@@ -61,6 +61,10 @@ class LeafFactory(Protocol):
         ...
 
 
+#: Leaf runtime classes by node ID; each is built as ``cls(ctx, name, node_id, path, bb, ports, (), span)``.
+LeafClasses = Mapping[str, type[RuntimeNode]]
+
+
 ScriptCompiler = Callable[[str], CompiledScript]
 
 
@@ -79,6 +83,37 @@ class LoweringError(Exception):
         super().__init__(message)
         self.message = message
         self.span = span
+
+
+def class_leaf_factory(classes: LeafClasses, services: Mapping[str, object] | None = None) -> LeafFactory:
+    """A leaf factory that builds ``classes[spec.id]`` and declines every other ID (returns None).
+
+    ``services`` are put into ``ctx.services`` before a leaf is built, so that its ``setup()`` finds
+    them. A :class:`~costbt_dsl.runtime.node.NodeRuntimeError` raised while building a leaf (a
+    required port is missing) becomes a :class:`LoweringError` at the node's span (``BLD001``).
+    """
+    shared = dict(services or {})
+
+    def factory(
+        spec: NodeSpec,
+        ctx: TreeContext,
+        name: str,
+        path: str,
+        bb: Blackboard,
+        ports: dict[str, Port],
+        span: SourceSpan,
+    ) -> RuntimeNode | None:
+        cls = classes.get(spec.id)
+        if cls is None:
+            return None
+        if shared:
+            ctx.services.update(shared)
+        try:
+            return cls(ctx, name, spec.id, path, bb, ports, (), span)
+        except NodeRuntimeError as exc:
+            raise LoweringError(exc.message, span) from None
+
+    return factory
 
 
 class Lowering:
@@ -268,4 +303,14 @@ def lower(
     return Lowering(trees, catalogue, classes, leaf_factory, ctx, compile_script, subtree_models).build(main_tree)
 
 
-__all__ = ["EMPTY", "LeafFactory", "Lowering", "LoweringError", "LoweringResult", "blackboard_key", "lower"]
+__all__ = [
+    "EMPTY",
+    "LeafClasses",
+    "LeafFactory",
+    "Lowering",
+    "LoweringError",
+    "LoweringResult",
+    "blackboard_key",
+    "class_leaf_factory",
+    "lower",
+]

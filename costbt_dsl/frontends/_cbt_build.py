@@ -3,9 +3,9 @@
 Both parsers hand their tuples here, so the IR, its spans and the checks that need more than the
 grammar (a field written twice, a number that is not finite, an explicit node without ``ID`` …) are
 the same whichever parser read the text. Comments are not in the grammar: they are found in the text
-and attached by position to the item that follows them (a node, tree, include, node model or task),
-or, after the last child of a node, to that node's end; a comment anywhere else has no place in the IR
-and is not kept, as YAML's ``#`` comments are not.
+and attached by position to the item that follows them (the ``root`` header, a node, tree, include,
+node model or task), or, after the last child of a node, to that node's end; a comment anywhere else
+has no place in the IR and is not kept, as YAML's ``#`` comments are not.
 """
 
 from __future__ import annotations
@@ -15,9 +15,8 @@ import math
 import operator
 import os
 import re
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
-from contextvars import ContextVar
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from itertools import accumulate, repeat
 from typing import cast
 
@@ -36,8 +35,11 @@ from costbt_dsl.frontends._cbt_raw import (
     RawValue,
 )
 from costbt_dsl.frontends._construct import frozen_constructor
+from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, include_problem, joined_include_path
+from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
+from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
+from costbt_dsl.frontends.xml_names import is_xml_name
 from costbt_dsl.ir.document import (
-    EXPLICIT_TAGS,
     Attribute,
     Document,
     Include,
@@ -65,24 +67,9 @@ _COMMENT_SCAN = re.compile(rf'(?:[^"/]++|{STRING}|/(?![/*]))*+({LINE_COMMENT}|{B
 _ESCAPE = re.compile(r"\\(u\{([0-9a-fA-F]{1,6})\}|.)", re.DOTALL)
 _SIMPLE_ESCAPES = {'"': '"', "\\": "\\", "n": "\n", "r": "\r", "t": "\t"}
 _DIRECTIONS: dict[str, PortDirection] = {"in": "input", "out": "output", "inout": "inout"}
-_TASK_FIELDS = (
-    "id",
-    "position",
-    "weight",
-    "duration",
-    "mean_duration",
-    "horizontal",
-    "twist",
-    "lifts_per_minute",
-    "hours_per_day",
-    "agents",
-    "description",
-)
-_COST_FIELDS = ("terms", "epsilon", "ergonomics", "duration_agent")
-_WEIGHT_FIELDS = ("eta", "rho", "xi", "upsilon")
 
 #: Real paths of the DSL files being read (outermost first): an include that returns to one is a cycle.
-_LOADING: ContextVar[tuple[str, ...]] = ContextVar("costbt_cbt_loading", default=())
+_LOADING = IncludeStack("costbt_cbt_loading")
 
 
 class Abort(Exception):
@@ -96,17 +83,9 @@ def decode_comment(raw: str) -> str:
     return raw[2:].removesuffix("\r") + " "
 
 
-@contextmanager
-def loading(real: str | None) -> Iterator[None]:
+def loading(real: str | None) -> AbstractContextManager[None]:
     """Mark ``real`` as being read (for include cycles) inside the ``with`` block."""
-    if real is None:
-        yield
-        return
-    token = _LOADING.set((*_LOADING.get(), real))
-    try:
-        yield
-    finally:
-        _LOADING.reset(token)
+    return _LOADING.loading(real)
 
 
 def _describe(value: RawValue) -> str:
@@ -165,6 +144,11 @@ class Builder:
     def report(self, code: str, message: str, start: int, end: int | None = None) -> None:
         self.diagnostics.append(error(code, message, self.span(start, start + 1 if end is None else end)))
 
+    def not_xml_name(self, name: str, what: str, start: int, end: int) -> None:
+        """Report (CBT013) a quoted name that XML cannot spell, so no writer meets it."""
+        msg = f'"{name}" cannot be the name of {what}: BT.CPP reads it as an XML name (letters, digits, _ - .)'
+        self.report("CBT013", msg, start, end)
+
     def gap(self, start: int, end: int) -> tuple[str, ...]:
         """The comments that lie between offsets ``start`` and ``end``."""
         if not self.comments:
@@ -214,6 +198,9 @@ class Builder:
                 self.report("CBT006", f"attribute '{name}' is written twice in {what}; keep one", start)
                 continue
             seen.add(name)
+            if name_raw.startswith('"') and not is_xml_name(name):
+                self.not_xml_name(name, f"an attribute of {what}", start, start + len(name_raw.rstrip(" \t=")))
+                continue
             value = value_raw[1:-1]
             if "\\" in value:
                 value = self.string(value_raw, end - len(value_raw))
@@ -233,7 +220,7 @@ class Builder:
         previous_end = 0
         for item in items:
             kind, start, end = str(item[0]), int(item[1]), int(item[2])  # type: ignore[call-overload]
-            if kind in ("include", "tree", "task", "models"):
+            if kind in ("header", "include", "tree", "task", "models"):
                 comments_before[id(item)] = self.gap(previous_end, start)
             previous_end = end
             if kind in once:
@@ -262,7 +249,7 @@ class Builder:
                     main, main_span = a.value, a.span
                 else:
                     root_attributes.append(a)
-        self.tree_counter = _implicit_trees(includes)
+        self.tree_counter = implicit_tree_count(includes)
         trees: list[TreeDef] = []
         tasks: list[Task] = []
         for item in items:
@@ -277,7 +264,9 @@ class Builder:
         if models_item is not None:
             comments_before_models = comments_before[id(models_item)]
             models = self.models(models_item)
+        leading: tuple[str, ...] = ()
         if header is not None:
+            leading = comments_before[id(header)]
             header_start = cast(int, header[1])
             doc_span = self.span(header_start, header_start + len("root"))
         else:
@@ -292,6 +281,7 @@ class Builder:
             span=doc_span,
             attributes=tuple(root_attributes),
             main_tree_span=main_span,
+            comments_before=leading,
             comments_before_models=comments_before_models,
             comments_end=comments_end,
             source_syntax="cbt",
@@ -321,15 +311,11 @@ class Builder:
             msg = f"include ros_pkg '{ros_pkg}' needs ROS, which costbt does not have: use a relative path"
             self.report("CBT008", msg, path_tok[1], path_tok[2])
             return Include(value, span, ros_pkg, None, None, comments)
-        joined = os.path.normpath(value if os.path.isabs(value) else os.path.join(self.base_dir, value))
-        real = os.path.realpath(joined)
+        joined = joined_include_path(self.base_dir, value)
         document: Document | None = None
-        if real in _LOADING.get():
-            msg = f"include cycle: '{joined}' is being read already; remove one of these includes"
-            self.report("CBT008", msg, path_tok[1], path_tok[2])
-        elif not os.path.isfile(joined):
-            msg = f"cannot read included file '{joined}'; the path is relative to the including file"
-            self.report("CBT008", msg, path_tok[1], path_tok[2])
+        problem = include_problem(joined, _LOADING)
+        if problem is not None:
+            self.report("CBT008", problem, path_tok[1], path_tok[2])
         else:
             document, diagnostics = self.load(joined)
             self.diagnostics.extend(diagnostics)
@@ -393,23 +379,21 @@ class Builder:
                 previous = child[4]
             comments_inside = gap(previous, rb)
         element = key if tag_tok is None else self.ident(tag_tok)
-        subtree_id: str | None = None
-        if key in EXPLICIT_TAGS:
-            if id_attr is None:
-                msg = f'node {key} needs an ID naming the node type ({key} ID="MyNode")'
-                self.diagnostics.append(error("CBT007", msg, span))
-                node_id = ""
-            else:
-                node_id = id_attr.value
-            if key == "SubTree":
-                subtree_id = node_id if id_attr is not None else None
-                node_id = "SubTree"
-        else:
-            if id_attr is not None:
-                msg = f'node {key} must not have an ID: its first word is its ID (or write Action ID="{key}")'
-                self.diagnostics.append(error("CBT011", msg, id_attr.span))
-            node_id = key
-        explicit = element in EXPLICIT_TAGS or element == "SubTreePlus"
+        element_tok = ident if tag_tok is None else tag_tok
+        if element_tok[0].startswith('"') and not is_xml_name(element):
+            msg = "an XML element (a node's first word, or the name in <…>, is its element name)"
+            self.not_xml_name(element, msg, element_tok[1], element_tok[2])
+
+        def missing_id() -> None:
+            msg = f'node {key} needs an ID naming the node type ({key} ID="MyNode")'
+            self.diagnostics.append(error("CBT007", msg, span))
+
+        def unexpected_id(a: Attribute) -> None:
+            msg = f'node {key} must not have an ID: its first word is its ID (or write Action ID="{key}")'
+            self.diagnostics.append(error("CBT011", msg, a.span))
+
+        node_id, subtree_id = node_identity(key, id_attr, missing_id, unexpected_id)
+        explicit = is_explicit_element(element)
         return _make_node(
             node_id,
             name,
@@ -467,7 +451,11 @@ class Builder:
         _, _, name_raw, start, value_raw, end = entry
         assert isinstance(name_raw, str) and isinstance(start, int) and isinstance(value_raw, str)
         assert isinstance(end, int)
-        return (self.attr_name(name_raw, start), self.string(value_raw, end - len(value_raw)))
+        name = self.attr_name(name_raw, start)
+        if name_raw.startswith('"') and not is_xml_name(name):
+            what = "a metadata entry (BT.CPP writes it as an XML attribute)"
+            self.not_xml_name(name, what, start, start + len(name_raw.rstrip(" \t=")))
+        return (name, self.string(value_raw, end - len(value_raw)))
 
     def port(self, entry: RawPort) -> PortModel:
         _, direction, name, type_tok, default, description, end = entry
@@ -531,7 +519,7 @@ class Builder:
         _, start, _, ident, raw_fields = item
         assert isinstance(start, int) and isinstance(raw_fields, tuple)
         kw_span = self.span(start, start + 4)
-        found = self.fields(raw_fields, "a task", _TASK_FIELDS)
+        found = self.fields(raw_fields, "a task", TASK_FIELDS)
         spans: list[tuple[str, SourceSpan]] = [(n, s) for n, s, _ in found]
         values = {n: v for n, _, v in found}
         task_id: str | None = None
@@ -624,7 +612,7 @@ class Builder:
     def cost_model(self, item: RawItem) -> CostModel:
         _, start, _, raw_fields = item
         assert isinstance(start, int) and isinstance(raw_fields, tuple)
-        found = self.fields(raw_fields, "the cost model", _COST_FIELDS)
+        found = self.fields(raw_fields, "the cost model", COST_MODEL_FIELDS)
         kw: dict[str, object] = {}
         for name, _, value in found:
             if name == "terms":
@@ -648,9 +636,9 @@ class Builder:
     def rule(self, kind: RawTok, raw_fields: RawFields) -> WeightRule:
         is_default = kind[0] == "default"
         what = "the default rule" if is_default else "a rule"
-        known = ("name", *_WEIGHT_FIELDS) if is_default else ("name", "when", *_WEIGHT_FIELDS)
+        known = ("name", *WEIGHT_FIELDS) if is_default else ("name", "when", *WEIGHT_FIELDS)
         found = self.fields(raw_fields, what, known)
-        weights = dict.fromkeys(_WEIGHT_FIELDS, 0.0)
+        weights = dict.fromkeys(WEIGHT_FIELDS, 0.0)
         when: str | None = None
         when_span: SourceSpan | None = None
         name = ""
@@ -695,20 +683,6 @@ class Builder:
         return WeightSchedule(tuple(rules), default, span)
 
 
-def _implicit_trees(includes: list[Include]) -> int:
-    """How many implicit ``BehaviorTree_N`` IDs the included documents used (BT.CPP counts across files)."""
-    seen: set[int] = set()
-    count = 0
-    for inc in includes:
-        if inc.document is None:
-            continue
-        for doc in inc.document.all_documents():
-            if id(doc) not in seen:
-                seen.add(id(doc))
-                count += sum(1 for t in doc.trees if t.implicit_id)
-    return count
-
-
 def build_document(
     items: list[RawItem],
     text: str,
@@ -723,4 +697,4 @@ def build_document(
 
 def loading_paths() -> tuple[str, ...]:
     """The real paths of the DSL files being read now (outermost first)."""
-    return _LOADING.get()
+    return _LOADING.paths()

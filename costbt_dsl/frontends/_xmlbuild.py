@@ -354,6 +354,7 @@ class DocumentBuilder:
             span=root_span,
             attributes=others,
             main_tree_span=main_attr.span if main_attr is not None else None,
+            comments_before=self._comments_before_root(root),
             comments_before_models=comments_before_models,
             comments_end=tuple(pending),
             source_syntax="xml",
@@ -362,6 +363,16 @@ class DocumentBuilder:
             cost_model=costbt.cost_model,
             schedule=costbt.schedule,
         )
+
+    @staticmethod
+    def _comments_before_root(root: etree._Element) -> tuple[str, ...]:
+        """The comments written before the root element (after the XML declaration), in document order.
+
+        Processing instructions there are not kept (BT.CPP ignores them, as it ignores the comments).
+        """
+        found = [node.text or "" for node in root.itersiblings(preceding=True) if _is_comment(node)]
+        found.reverse()
+        return tuple(found)
 
     # ----------------------------------------------------------------- include
 

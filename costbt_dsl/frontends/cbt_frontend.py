@@ -10,10 +10,11 @@ followed by its attributes exactly as XML has them (``name="value"``, values alw
 order) and its children in braces; ``Action ID="MoveTo"`` and ``SubTree ID="Deliver"`` are the explicit
 forms, and ``SequenceWithMemory <SequenceStar>`` keeps a v3 element name. Tasks, the cost model and the
 weight rules are blocks of ``field = value`` lines. ``// …`` and ``/* … */`` are comments; they are
-kept where the IR has a place for them: before an include, a tree, a node, the models block, a node
-model or a task, after the last child of a node, and at the end of the file (``<!-- text -->`` in XML
-is ``// text`` here). Anywhere else (inside a task, after a field) they are the DSL's own, as ``#``
-comments are YAML's, and are not kept. ::
+kept where the IR has a place for them: before the ``root`` header (the comments before ``<root>`` in
+XML), before an include, a tree, a node, the models block, a node model or a task, after the last child
+of a node, and at the end of the file (``<!-- text -->`` in XML is ``// text`` here). Anywhere else
+(inside a task, after a field) they are the DSL's own, as ``#`` comments are YAML's, and are not
+kept. ::
 
     root BTCPP_format="4" main_tree_to_execute="Fetch"
     include "common.xml"          // .xml, .yaml and .cbt files, relative to this one
@@ -76,6 +77,7 @@ from costbt_dsl.frontends._cbt_lark import parse_raw
 from costbt_dsl.frontends._cbt_raw import Fallback, RawItem
 from costbt_dsl.frontends._construct import paused_gc
 from costbt_dsl.frontends.sources import remember_source
+from costbt_dsl.frontends.text_input import InputCodes, decode_text, internal_error, read_text_file
 from costbt_dsl.ir.document import Document
 
 __all__ = ["CODES", "parse_cbt_file", "parse_cbt_string", "read_raw"]
@@ -93,9 +95,10 @@ CODES: dict[str, str] = {
     "CBT010": "nodes are nested too deeply",
     "CBT011": "an ID is written as an attribute where the syntax has its own place for it",
     "CBT012": "a tree does not have exactly one root node",
+    "CBT013": "a quoted node or attribute name that is not an XML name (BT.CPP reads them as XML)",
 }
 
-MAX_INPUT_BYTES = 64 * 1024 * 1024
+_INPUT_CODES = InputCodes(not_utf8="CBT009", too_large="CBT009")
 
 
 def read_raw(text: str, fast: bool = True) -> list[RawItem]:
@@ -127,7 +130,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
                 items = read_raw(text)
             except UnexpectedInput as exc:
                 return None, [syntax_error(exc, text, path)]
-            remember_source(path, text)
+            remember_source(path, text, "cbt")
             with loading(real):
                 return build_document(items, text, path, base_dir, diagnostics, _load), diagnostics
     except Abort:
@@ -136,8 +139,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
         diagnostics.append(error("CBT010", "the document is nested too deeply to read", SourceSpan(path, 1, 1)))
         return None, diagnostics
     except Exception as exc:  # noqa: BLE001 - a user's file must never crash the reader
-        msg = f"internal error while reading this file ({type(exc).__name__}: {exc}); please report it"
-        diagnostics.append(error("INT001", " ".join(msg.split()), SourceSpan(path, 1, 1)))
+        diagnostics.append(internal_error(path, exc))
         return None, diagnostics
 
 
@@ -154,14 +156,10 @@ def parse_cbt_string(
     Returns:
         The document (None when nothing usable could be read) and every diagnostic found.
     """
-    if isinstance(text, bytes):
-        try:
-            text = text.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            return None, [error("CBT009", f"the file is not valid UTF-8 (byte {exc.start})", SourceSpan(path, 1, 1))]
-    if len(text) > MAX_INPUT_BYTES:
-        return None, [error("CBT009", "the file is too large to read", SourceSpan(path, 1, 1))]
-    return _parse(text, path, base_dir if base_dir is not None else os.getcwd(), None)
+    decoded, problems = decode_text(text, path, _INPUT_CODES)
+    if decoded is None:
+        return None, problems
+    return _parse(decoded, path, base_dir if base_dir is not None else os.getcwd(), None)
 
 
 def parse_cbt_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
@@ -173,15 +171,7 @@ def parse_cbt_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
     Returns:
         The document (None when the file could not be read) and every diagnostic found.
     """
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_INPUT_BYTES + 1)
-    except OSError as exc:
-        return None, [error("SRC001", f"cannot read file: {exc.strerror or exc}", SourceSpan(path, 1, 1))]
-    if len(data) > MAX_INPUT_BYTES:
-        return None, [error("CBT009", "the file is too large to read", SourceSpan(path, 1, 1))]
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        return None, [error("CBT009", f"the file is not valid UTF-8 (byte {exc.start})", SourceSpan(path, 1, 1))]
+    text, problems = read_text_file(path, _INPUT_CODES)
+    if text is None:
+        return None, problems
     return _parse(text, path, os.path.dirname(path) or ".", os.path.realpath(path))

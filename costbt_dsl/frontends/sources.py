@@ -3,14 +3,18 @@
 The IR keeps, for every attribute, the span of its name. A validator that finds an error at some offset
 inside a value (a script syntax error, say) calls :func:`value_span` to turn that offset into a line and
 column of the original text: the value may span lines and hold entity references such as ``&lt;``,
-so the mapping needs the raw text. The XML front end registers every text it parses
-(:func:`remember_source`); for an unregistered path the file is read from disk; if neither works the
-position is estimated from the attribute's own span.
+so the mapping needs the raw text. Every front end registers the text it parses
+(:func:`remember_source`) with its syntax: an XML value counts entity references as one character, a
+DSL (``.cbt``) value counts each ``\\`` escape as one and ``&`` as itself. For an unregistered path
+the file is read from disk (its syntax told by its name); if neither works the position is estimated
+from the attribute's own span.
 """
 
 from __future__ import annotations
 
+import re
 from collections import OrderedDict
+from typing import Literal
 
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.frontends._xmlscan import LineIndex, attribute_value_start, raw_value_offset
@@ -19,16 +23,24 @@ from costbt_dsl.ir.document import Attribute
 _MAX_TEXTS = 32
 _MAX_CHARS = 256 * 1024 * 1024
 
-_texts: OrderedDict[str, tuple[str, LineIndex | None]] = OrderedDict()
+#: How a syntax writes attribute values: XML's entity references or the DSL's backslash escapes.
+ValueSyntax = Literal["xml", "cbt"]
+
+# A DSL attribute from its name: the name (bare or quoted), `=`, blanks, the opening quote.
+_CBT_ATTRIBUTE_HEAD = re.compile(r'(?:"(?:[^"\\\n]|\\.)*"|[^\s="]+)[ \t]*=[ \t\f\r\n]*"')
+# One decoded character of a DSL string: an escape (`\u{…}` or `\x`) or any other character.
+_CBT_CHAR = re.compile(r"\\u\{[0-9a-fA-F]{1,6}\}|\\.|[^\\]", re.DOTALL)
+
+_texts: OrderedDict[str, tuple[str, LineIndex | None, ValueSyntax]] = OrderedDict()
 
 
-def remember_source(path: str, text: str) -> None:
-    """Keep ``text`` as the content of ``path`` (the most recent few texts are kept)."""
-    _texts[path] = (text, None)
+def remember_source(path: str, text: str, syntax: ValueSyntax = "xml") -> None:
+    """Keep ``text`` as the content of ``path``, written in ``syntax`` (the most recent few are kept)."""
+    _texts[path] = (text, None, syntax)
     _texts.move_to_end(path)
-    total = sum(len(t) for t, _ in _texts.values())
+    total = sum(len(t) for t, _, _ in _texts.values())
     while len(_texts) > 1 and (len(_texts) > _MAX_TEXTS or total > _MAX_CHARS):
-        _, (old, _) = _texts.popitem(last=False)
+        _, (old, _, _) = _texts.popitem(last=False)
         total -= len(old)
 
 
@@ -42,18 +54,39 @@ def source_text(path: str) -> str | None:
             text = f.read()
     except (OSError, UnicodeDecodeError, ValueError):
         return None
-    remember_source(path, text)
+    remember_source(path, text, "cbt" if path.endswith(".cbt") else "xml")
     return text
 
 
-def _index(path: str) -> tuple[str, LineIndex] | None:
+def _index(path: str) -> tuple[str, LineIndex, ValueSyntax] | None:
     if source_text(path) is None:
         return None
-    text, index = _texts[path]
+    text, index, syntax = _texts[path]
     if index is None:
         index = LineIndex(text)
-        _texts[path] = (text, index)
-    return text, index
+        _texts[path] = (text, index, syntax)
+    return text, index, syntax
+
+
+def _cbt_value_start(text: str, attribute_offset: int) -> int | None:
+    """Offset of the first value character of the DSL attribute whose name starts at ``attribute_offset``."""
+    m = _CBT_ATTRIBUTE_HEAD.match(text, attribute_offset)
+    return m.end() if m is not None else None
+
+
+def _cbt_raw_offset(text: str, value_start: int, decoded_offset: int) -> int:
+    """The raw offset of character ``decoded_offset`` of a DSL string value starting at ``value_start``.
+
+    An escape (``\\"``, ``\\n``, ``\\u{e9}`` …) is one decoded character; everything else, ``&``
+    included, is itself. Stops at the closing quote.
+    """
+    pos = value_start
+    for _ in range(decoded_offset):
+        m = _CBT_CHAR.match(text, pos)
+        if m is None or text[pos] in '"\n':
+            break
+        pos = m.end()
+    return pos
 
 
 def value_span(attribute: Attribute, start: int, end: int | None = None) -> SourceSpan:
@@ -72,11 +105,15 @@ def value_span(attribute: Attribute, start: int, end: int | None = None) -> Sour
     stop = max(start, min(start + 1 if end is None else end, len(attribute.value)))
     located = _index(span.path)
     if located is not None:
-        text, index = located
-        value_start = attribute_value_start(text, index.offset(span.line, span.column))
+        text, index, syntax = located
+        name_offset = index.offset(span.line, span.column)
+        find_start, raw_offset = (
+            (_cbt_value_start, _cbt_raw_offset) if syntax == "cbt" else (attribute_value_start, raw_value_offset)
+        )
+        value_start = find_start(text, name_offset)
         if value_start is not None:
-            line, column = index.position(raw_value_offset(text, value_start, start))
-            end_line, end_column = index.position(raw_value_offset(text, value_start, stop))
+            line, column = index.position(raw_offset(text, value_start, start))
+            end_line, end_column = index.position(raw_offset(text, value_start, stop))
             return SourceSpan(span.path, line, column, end_line, end_column)
     column = span.column + len(attribute.name) + 2 + start
     return SourceSpan(span.path, span.line, column, span.line, column + (stop - start))

@@ -21,14 +21,10 @@ from costbt_dsl.frontends._construct import paused_gc
 from costbt_dsl.frontends._xmlbuild import DocumentBuilder, Session
 from costbt_dsl.frontends._xmlsafe import MAX_INPUT_BYTES, parse_bytes
 from costbt_dsl.frontends.sources import remember_source
+from costbt_dsl.frontends.text_input import internal_error
 from costbt_dsl.ir.document import Document
 
 __all__ = ["parse_xml_file", "parse_xml_string"]
-
-
-def _internal(path: str, exc: BaseException) -> Diagnostic:
-    msg = f"internal error while reading this file ({type(exc).__name__}: {exc}); please report it"
-    return error("INT001", " ".join(msg.split()), SourceSpan(path, 1, 1))
 
 
 def _read(path: str) -> tuple[bytes | None, str | None]:
@@ -101,7 +97,7 @@ def parse_xml_string(
         directory = base_dir if base_dir is not None else os.getcwd()
         document = _parse(session, data, path, directory, None)
     except Exception as exc:  # noqa: BLE001 - a user's file must never crash the reader
-        session.report(_internal(path, exc))
+        session.report(internal_error(path, exc))
         document = None
     return document, session.diagnostics
 
@@ -125,6 +121,6 @@ def parse_xml_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
         document = _parse(session, data, path, os.path.dirname(path) or ".", real)
         session.loaded[real] = document
     except Exception as exc:  # noqa: BLE001 - a user's file must never crash the reader
-        session.report(_internal(path, exc))
+        session.report(internal_error(path, exc))
         document = None
     return document, session.diagnostics

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from lxml import etree
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error, warning
+from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
 from costbt_dsl.ir.document import Attribute
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
@@ -42,21 +43,10 @@ CODES: dict[str, str] = {
     "TASK004": "an attribute of a costbt element is unknown",
 }
 
-_TASK_ATTRS = {
-    "id",
-    "position",
-    "weight",
-    "duration",
-    "mean_duration",
-    "horizontal",
-    "twist",
-    "lifts_per_minute",
-    "hours_per_day",
-    "agents",
-    "description",
-}
-_MODEL_ATTRS = {"terms", "epsilon", "ergonomics", "duration_agent"}
-_WEIGHT_ATTRS = {"eta", "rho", "xi", "upsilon"}
+
+_TASK_ATTRS = frozenset(TASK_FIELDS)
+_MODEL_ATTRS = frozenset(COST_MODEL_FIELDS)
+_WEIGHT_ATTRS = frozenset(WEIGHT_FIELDS)
 
 
 @dataclass
@@ -102,7 +92,7 @@ class _Reader:
     def items(self, a: Attribute) -> list[str]:
         return [p.strip() for p in a.value.split(";") if p.strip()]
 
-    def attrs(self, el: etree._Element, allowed: set[str], what: str) -> dict[str, Attribute]:
+    def attrs(self, el: etree._Element, allowed: frozenset[str], what: str) -> dict[str, Attribute]:
         out: dict[str, Attribute] = {}
         for a in self.attributes_of(el):
             if a.name not in allowed:
@@ -118,7 +108,8 @@ class _Reader:
                 yield child
 
     # -- elements ------------------------------------------------------------------------
-    def task(self, el: etree._Element) -> Task | None:
+    def task(self, el: etree._Element, comments_before: tuple[str, ...] = ()) -> Task | None:
+        """The task of one ``<costbt:Task>`` with the comments before it, or None after reporting."""
         span = self.span_of(el)
         a = self.attrs(el, _TASK_ATTRS, "<costbt:Task>")
         missing = [k for k in ("id", "position", "weight", "duration") if k not in a]
@@ -145,6 +136,10 @@ class _Reader:
                 horizontal = float(h)
             except ValueError:
                 horizontal = h
+            if isinstance(horizontal, float) and not math.isfinite(horizontal):
+                msg = f"horizontal '{a['horizontal'].value}' is not a finite distance (metres)"
+                self.report(error("TASK001", msg, a["horizontal"].span))
+                return None
         kw: dict[str, object] = {}
         for key in ("lifts_per_minute", "hours_per_day"):
             if key in a:
@@ -171,6 +166,7 @@ class _Reader:
             horizontal=horizontal,
             span=span,
             field_spans=spans,
+            comments_before=comments_before,
             **kw,  # type: ignore[arg-type]
         )
 
@@ -268,14 +264,21 @@ def read_costbt(
         if q.namespace != COSTBT_NS:
             continue
         if q.localname == "Tasks":
-            for child in r.children(el):
+            comments: list[str] = []
+            for child in el:
+                if isinstance(child, etree._Comment):
+                    comments.append(child.text or "")
+                    continue
+                if not isinstance(child.tag, str):
+                    continue
                 cq = etree.QName(child)
                 if cq.namespace != COSTBT_NS or cq.localname != "Task":
                     report(
                         error("TASK002", f"<{cq.localname}> cannot appear in <costbt:Tasks> (use Task)", span_of(child))
                     )
                     continue
-                t = r.task(child)
+                t = r.task(child, tuple(comments))
+                comments = []
                 if t is not None:
                     part.tasks.append(t)
         elif q.localname == "CostModel":

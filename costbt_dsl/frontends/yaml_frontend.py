@@ -17,6 +17,7 @@ key: v3 names such as ``SequenceStar``). Comments are data (lists of strings), s
 trip exactly; ``#`` lines are YAML's own comments and are not kept. ::
 
     # yaml-language-server: $schema=../schemas/document.schema.json
+    comments: [" Boxing the parts of a motor "]  # the comments before <root> in XML
     BTCPP_format: "4"
     main_tree_to_execute: Boxing
     root_attributes: {}                  # other <root> attributes, rarely used
@@ -73,9 +74,6 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Iterator
-from contextlib import contextmanager
-from contextvars import ContextVar
 from dataclasses import dataclass, field
 
 import yaml
@@ -84,9 +82,13 @@ from yaml.nodes import Node as YamlNode
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import frozen_constructor, paused_gc
+from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, include_problem, joined_include_path
+from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.sources import remember_source
+from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
+from costbt_dsl.frontends.text_input import InputCodes, decode_text, internal_error, read_text_file
+from costbt_dsl.frontends.xml_names import is_xml_name
 from costbt_dsl.ir.document import (
-    EXPLICIT_TAGS,
     Attribute,
     Document,
     Include,
@@ -113,9 +115,10 @@ CODES: dict[str, str] = {
     "YAML009": "the file is empty, holds several documents, or is too large",
     "YAML010": "anchors and aliases are not supported",
     "YAML011": "the document is nested too deeply",
+    "YAML012": "a node key, attribute name or XML tag that is not an XML name (BT.CPP reads them as XML)",
 }
 
-MAX_INPUT_BYTES = 64 * 1024 * 1024
+_INPUT_CODES = InputCodes(not_utf8="YAML001", too_large="YAML009")
 _NULL_TAG = "tag:yaml.org,2002:null"
 _STR_TAG = "tag:yaml.org,2002:str"
 _NULLS = frozenset({"", "~", "null", "Null", "NULL"})
@@ -126,6 +129,7 @@ _KINDS: tuple[Kind, ...] = ("action", "condition", "control", "decorator", "subt
 _DIRECTIONS: tuple[PortDirection, ...] = ("input", "output", "inout")
 
 _DOC_KEYS = (
+    "comments",
     "BTCPP_format",
     "main_tree_to_execute",
     "root_attributes",
@@ -142,23 +146,10 @@ _TREE_KEYS = ("ID", "attributes", "root", "comments")
 _INCLUDE_KEYS = ("path", "ros_pkg", "comments")
 _MODEL_KEYS = ("kind", "ID", "editable", "attributes", "metadata", "ports", "comments")
 _PORT_KEYS = ("name", "direction", "type", "default", "description")
-_TASK_KEYS = (
-    "id",
-    "position",
-    "weight",
-    "duration",
-    "mean_duration",
-    "horizontal",
-    "twist",
-    "lifts_per_minute",
-    "hours_per_day",
-    "agents",
-    "description",
-    "comments",
-)
-_COST_KEYS = ("terms", "epsilon", "ergonomics", "duration_agent")
+_TASK_KEYS = (*TASK_FIELDS, "comments")
+_COST_KEYS = COST_MODEL_FIELDS
 _SCHEDULE_KEYS = ("rules", "default")
-_RULE_KEYS = ("name", "when", "eta", "rho", "xi", "upsilon")
+_RULE_KEYS = ("name", "when", *WEIGHT_FIELDS)
 _NODE_STRUCTURE = ("children", "comments", "comments_end", "xml")
 
 _make_span = frozen_constructor(SourceSpan)
@@ -166,7 +157,7 @@ _make_node = frozen_constructor(Node)
 _make_attribute = frozen_constructor(Attribute)
 
 #: Real paths of the YAML files being read (outermost first): an include that returns to one is a cycle.
-_LOADING: ContextVar[tuple[str, ...]] = ContextVar("costbt_yaml_loading", default=())
+_LOADING = IncludeStack("costbt_yaml_loading")
 
 
 class _Abort(Exception):
@@ -193,6 +184,14 @@ class _Reader:
 
     def report(self, code: str, message: str, node: YamlNode) -> None:
         self.diagnostics.append(error(code, message, self.span(node)))
+
+    def xml_name(self, key: YamlNode, what: str) -> bool:
+        """Whether ``key`` can be written as an XML name; reports YAML012 when it cannot."""
+        if is_xml_name(str(key.value)):
+            return True
+        msg = f"'{key.value}' cannot be the name of {what}: BT.CPP reads it as an XML name (letters, digits, _ - .)"
+        self.report("YAML012", msg, key)
+        return False
 
     def visit(self, node: YamlNode) -> None:
         """Refuse a node met twice (an alias): walking it again could take exponential time."""
@@ -275,7 +274,7 @@ class _Reader:
         out: list[Attribute] = []
         for k, v in self.mapping(node, what, None):
             text = self.scalar(v, f"attribute '{k.value}' of {what}")
-            if text is not None:
+            if text is not None and self.xml_name(k, f"an attribute in {what}"):
                 out.append(Attribute(k.value, text, self.span(k, v)))
         return tuple(out)
 
@@ -301,7 +300,7 @@ class _Reader:
                 inc = self.include(item)
                 if inc is not None:
                     includes.append(inc)
-        self.tree_counter = _implicit_trees(includes)
+        self.tree_counter = implicit_tree_count(includes)
         trees: list[TreeDef] = []
         if "trees" not in pairs:
             self.report("YAML004", "the document has no 'trees' list; add 'trees:' with at least one tree", root)
@@ -334,6 +333,7 @@ class _Reader:
             span=self.span(root.value[0][0]) if root.value else self.span(root),
             attributes=attributes,
             main_tree_span=main_span,
+            comments_before=self.comments(pairs, "comments"),
             comments_before_models=self.comments(pairs, "comments_before_models"),
             comments_end=self.comments(pairs, "comments_end"),
             source_syntax="yaml",
@@ -362,19 +362,14 @@ class _Reader:
             msg = f"include ros_pkg '{ros_pkg}' needs ROS, which costbt does not have: use a relative path"
             self.report("YAML007", msg, pairs["ros_pkg"][1])
             return Include(value, span, ros_pkg, None, None, comments)
-        joined = os.path.normpath(value if os.path.isabs(value) else os.path.join(self.base_dir, value))
+        joined = joined_include_path(self.base_dir, value)
         document = self.load_include(joined, pairs["path"][1])
         return Include(value, span, ros_pkg, os.path.abspath(joined), document, comments)
 
     def load_include(self, joined: str, where: YamlNode) -> Document | None:
-        real = os.path.realpath(joined)
-        if real in _LOADING.get():
-            msg = f"include cycle: '{joined}' is being read already; remove one of these includes"
-            self.report("YAML007", msg, where)
-            return None
-        if not os.path.isfile(joined):
-            msg = f"cannot read included file '{joined}'; the path is relative to the including file"
-            self.report("YAML007", msg, where)
+        problem = include_problem(joined, _LOADING)
+        if problem is not None:
+            self.report("YAML007", problem, where)
             return None
         from costbt_dsl.frontends import load_document  # late: the package imports this module
 
@@ -435,6 +430,8 @@ class _Reader:
         if not is_null:
             for k, v in self.mapping(body, f"node {tag}", None):
                 if isinstance(v, ScalarNode):
+                    if not self.xml_name(k, f"an attribute of node {tag}"):
+                        continue
                     a = _make_attribute(k.value, str(v.value), self.span(k, v))
                     if k.value == "ID":
                         id_attr = a
@@ -455,28 +452,25 @@ class _Reader:
                 elif k.value == "xml":
                     for _, xv in self.mapping(v, f"the xml settings of {tag}", ("tag",)):
                         xml_tag = self.scalar(xv, "the XML tag")
+                        if xml_tag and not self.xml_name(xv, "an XML element"):
+                            xml_tag = None
                 else:
                     msg = f"attribute '{k.value}' of node {tag} must be a single value, not {_describe(v)}"
                     self.report("YAML002", msg, v)
-        explicit_key = tag in EXPLICIT_TAGS
+        if not xml_tag:
+            self.xml_name(key, "an XML element (a node's key is its element name)")
         element = xml_tag if xml_tag else tag
-        explicit = element in EXPLICIT_TAGS or element == "SubTreePlus"
-        subtree_id: str | None = None
-        if explicit_key:
-            if id_attr is None:
-                msg = f"node {tag} needs an ID naming the node type (as '- {tag}: {{ID: MyNode}}')"
-                self.diagnostics.append(error("YAML004", msg, span))
-                node_id = ""
-            else:
-                node_id = id_attr.value
-            if tag == "SubTree":
-                subtree_id = node_id if id_attr is not None else None
-                node_id = "SubTree"
-        else:
-            if id_attr is not None:
-                msg = f"node {tag} must not have an ID: its key is its ID (or write '- Action: {{ID: {tag}}}')"
-                self.diagnostics.append(error("YAML003", msg, id_attr.span))
-            node_id = tag
+        explicit = is_explicit_element(element)
+
+        def missing_id() -> None:
+            msg = f"node {tag} needs an ID naming the node type (as '- {tag}: {{ID: MyNode}}')"
+            self.diagnostics.append(error("YAML004", msg, span))
+
+        def unexpected_id(a: Attribute) -> None:
+            msg = f"node {tag} must not have an ID: its key is its ID (or write '- Action: {{ID: {tag}}}')"
+            self.diagnostics.append(error("YAML003", msg, a.span))
+
+        node_id, subtree_id = node_identity(tag, id_attr, missing_id, unexpected_id)
         return _make_node(
             node_id,
             name,
@@ -516,6 +510,10 @@ class _Reader:
                 entry = self.strings(item, "a metadata entry ([key, value])")
                 if len(entry) != 2:
                     self.report("YAML002", "a metadata entry must be a pair [key, value]", item)
+                    continue
+                if not is_xml_name(entry[0]):
+                    key = item.value[0] if isinstance(item, SequenceNode) and item.value else item
+                    self.xml_name(key, "a metadata entry (BT.CPP writes it as an XML attribute)")
                     continue
                 metadata.append((entry[0], entry[1]))
         editable = self.flag(pairs["editable"][1], "editable") if "editable" in pairs else False
@@ -586,9 +584,16 @@ class _Reader:
             text = self.scalar(pairs["horizontal"][1], "horizontal")
             if text is not None:
                 try:
-                    kw["horizontal"] = float(text.strip())
+                    metres = float(text.strip())
                 except ValueError:
                     kw["horizontal"] = text.strip()
+                else:
+                    if math.isfinite(metres):
+                        kw["horizontal"] = metres
+                    else:
+                        msg = f"horizontal '{text}' is not a finite distance (metres)"
+                        self.report("YAML005", msg, pairs["horizontal"][1])
+                        ok = False
         for key in ("lifts_per_minute", "hours_per_day"):
             if key in pairs:
                 n = self.number(pairs[key][1], key)
@@ -689,32 +694,6 @@ def _describe(node: YamlNode) -> str:
     return "a value"
 
 
-def _implicit_trees(includes: list[Include]) -> int:
-    """How many implicit ``BehaviorTree_N`` IDs the included documents used (BT.CPP counts across files)."""
-    seen: set[int] = set()
-    count = 0
-    for inc in includes:
-        if inc.document is None:
-            continue
-        for doc in inc.document.all_documents():
-            if id(doc) not in seen:
-                seen.add(id(doc))
-                count += sum(1 for t in doc.trees if t.implicit_id)
-    return count
-
-
-@contextmanager
-def _loading(real: str | None) -> Iterator[None]:
-    if real is None:
-        yield
-        return
-    token = _LOADING.set((*_LOADING.get(), real))
-    try:
-        yield
-    finally:
-        _LOADING.reset(token)
-
-
 class _AliasFound(yaml.MarkedYAMLError):
     """An alias (``*name``): refused where it is written, since walking shared nodes can explode."""
 
@@ -791,7 +770,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
         if root is None:
             return None, diagnostics
         remember_source(path, text)
-        with _loading(real), paused_gc():
+        with _LOADING.loading(real), paused_gc():
             return reader.document(root), diagnostics
     except _Abort:
         return None, diagnostics
@@ -804,9 +783,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
         diagnostics.append(error("YAML011", "the document is nested too deeply to read", SourceSpan(path, 1, 1)))
         return None, diagnostics
     except Exception as exc:  # noqa: BLE001 - a user's file must never crash the reader
-        msg = f"internal error while reading this file ({type(exc).__name__}: {exc}); please report it"
-        msg = " ".join(msg.split())
-        diagnostics.append(error("INT001", msg, SourceSpan(path, 1, 1)))
+        diagnostics.append(internal_error(path, exc))
         return None, diagnostics
 
 
@@ -823,14 +800,10 @@ def parse_yaml_string(
     Returns:
         The document (None when nothing usable could be read) and every diagnostic found.
     """
-    if isinstance(text, bytes):
-        try:
-            text = text.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            return None, [error("YAML001", f"the file is not valid UTF-8 (byte {exc.start})", SourceSpan(path, 1, 1))]
-    if len(text) > MAX_INPUT_BYTES:
-        return None, [error("YAML009", "the file is too large to read", SourceSpan(path, 1, 1))]
-    return _parse(text, path, base_dir if base_dir is not None else os.getcwd(), None)
+    decoded, problems = decode_text(text, path, _INPUT_CODES)
+    if decoded is None:
+        return None, problems
+    return _parse(decoded, path, base_dir if base_dir is not None else os.getcwd(), None)
 
 
 def parse_yaml_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
@@ -842,15 +815,7 @@ def parse_yaml_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
     Returns:
         The document (None when the file could not be read) and every diagnostic found.
     """
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_INPUT_BYTES + 1)
-    except OSError as exc:
-        return None, [error("SRC001", f"cannot read file: {exc.strerror or exc}", SourceSpan(path, 1, 1))]
-    if len(data) > MAX_INPUT_BYTES:
-        return None, [error("YAML009", "the file is too large to read", SourceSpan(path, 1, 1))]
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        return None, [error("YAML001", f"the file is not valid UTF-8 (byte {exc.start})", SourceSpan(path, 1, 1))]
+    text, problems = read_text_file(path, _INPUT_CODES)
+    if text is None:
+        return None, problems
     return _parse(text, path, os.path.dirname(path) or ".", os.path.realpath(path))

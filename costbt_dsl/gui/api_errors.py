@@ -25,6 +25,7 @@ CODES: dict[str, str] = {
     "already-claimed": "the task is already claimed by a worker, or a claim of it is pending (409)",
     "robot-holds": "the robot carries the task's object (409)",
     "run-over": "the run has ended; nothing can be claimed (409)",
+    "presence-read-only": "the backend reads presence from the robot's sensors; the page cannot switch it (409)",
     "rate-limited": "too many claims from this client; retry after the Retry-After seconds (429)",
     "no-diagram": "the tree could not be drawn (graphviz's dot is missing or failed) (503)",
 }
@@ -44,6 +45,7 @@ STATUS: dict[str, int] = {
     "already-claimed": 409,
     "robot-holds": 409,
     "run-over": 409,
+    "presence-read-only": 409,
     "rate-limited": 429,
     "no-diagram": 503,
 }

@@ -189,6 +189,7 @@ class _Handlers:
     def _snapshot(self) -> dict[str, Any]:
         snap = self.state.snapshot()
         snap["period"] = self.session.info.period
+        snap["presence_settable"] = self.session.info.presence_settable
         snap["diagram"] = self.drawing is not None and self.drawing.svg is not None
         return snap
 
@@ -257,6 +258,8 @@ class _Handlers:
         body = await self._json_object(request, {"worker": str, "present": bool})
         worker, present = body["worker"], body["present"]
         self._known_worker(worker)
+        if not self.session.info.presence_settable:
+            raise ApiError("presence-read-only", "presence comes from the robot's sensors (/costbt/human/present)")
         try:
             self.session.set_present(worker, present)
         except IntentionError as exc:

@@ -30,6 +30,8 @@ class SessionInfo:
         tasks: the document's task ids, in document order.
         workers: the ids of the workers who may claim tasks and whose presence can be switched.
         period: seconds of the backend's clock per root tick.
+        presence_settable: whether the page may switch a worker's presence (on ros2 it comes from
+            the robot's sensors, ``/costbt/human/present``, and the switch is read-only).
     """
 
     tree: str
@@ -37,6 +39,7 @@ class SessionInfo:
     tasks: tuple[str, ...]
     workers: tuple[str, ...]
     period: float
+    presence_settable: bool = True
 
 
 class IntentionError(ValueError):

@@ -2,7 +2,7 @@
 
 The server only knows :class:`~costbt_dsl.gui.session_protocol.LiveSession`; this module turns a
 backend name, a loaded document and the command's options into one. ``sim`` is served by
-:mod:`costbt_dsl.gui.sim_live`; a backend without a live session yet raises
+:mod:`costbt_dsl.gui.sim_live`, ``ros2`` by :mod:`costbt_dsl.gui.ros2_live`; a backend without a live session yet raises
 :class:`SessionUnavailable` with a sentence saying so.
 """
 
@@ -71,4 +71,8 @@ def open_session(backend: str, loaded: Loaded, options: SessionOptions, fanout: 
         from costbt_dsl.gui.sim_live import open_sim_session
 
         return open_sim_session(loaded, options, fanout)
-    raise SessionUnavailable(f"backend '{backend}' has no live session for costbt serve yet; use --backend sim")
+    if backend == "ros2":
+        from costbt_dsl.gui.ros2_live import open_ros2_session
+
+        return open_ros2_session(loaded, options, fanout)
+    raise SessionUnavailable(f"backend '{backend}' has no live session for costbt serve; use --backend sim or ros2")

@@ -227,6 +227,9 @@ class Document:
         includes: the ``<include>`` elements, in order, each with its loaded document.
         span: the root element.
         attributes: other attributes of ``<root>``, in order.
+        main_tree_span: where ``main_tree_to_execute`` is written, or None.
+        comments_before: comments before the document's root: before ``<root>`` in XML (after the XML
+            declaration), before the ``root`` header of a ``.cbt`` file, the top-level ``comments`` of YAML.
         comments_before_models: comments directly before ``<TreeNodesModel>`` (Groot writes one).
         comments_end: comments after the last child of ``<root>``.
         source_syntax: which front end built it (``xml``).
@@ -244,6 +247,7 @@ class Document:
     span: SourceSpan
     attributes: tuple[Attribute, ...] = ()
     main_tree_span: SourceSpan | None = None
+    comments_before: tuple[str, ...] = ()
     comments_before_models: tuple[str, ...] = ()
     comments_end: tuple[str, ...] = ()
     source_syntax: str = "xml"

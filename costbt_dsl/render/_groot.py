@@ -8,6 +8,9 @@ An overlay draws the status as a thick border, as Groot2's monitor does, and add
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 from costbt_dsl.render._common import (
     BORDER_LEGEND,
     StyleRules,
@@ -47,15 +50,44 @@ def title_and_name(item: Item) -> tuple[str, str | None]:
     return title, None if item.name == title else item.name
 
 
+@dataclass(frozen=True, slots=True)
+class LabelMarkup:
+    """How one target language marks up the lines of a Groot box (each template has one ``{}``).
+
+    Attributes:
+        escape: makes a line of text safe inside the label.
+        title: the bold ID (or called tree).
+        port: one ``port: value`` line, small.
+        overlay: the visit count, in italics.
+        line_break: what separates the lines.
+    """
+
+    escape: Callable[[str], str]
+    title: str
+    port: str
+    overlay: str
+    line_break: str
+
+
+DOT_MARKUP = LabelMarkup(html_escape, "<B>{}</B>", '<FONT POINT-SIZE="9">{}</FONT>', "<I>{}</I>", "<BR/>")
+MERMAID_MARKUP = LabelMarkup(mermaid_escape, "<b>{}</b>", "<small>{}</small>", "<i>{}</i>", "<br/>")
+
+
+def box_label(item: Item, markup: LabelMarkup) -> str:
+    """The box's lines: the bold title, the name when it differs, the ports small, the visit count."""
+    title, name = title_and_name(item)
+    esc = markup.escape
+    parts = [markup.title.format(esc(title))]
+    if name is not None:
+        parts.append(esc(name))
+    parts += [markup.port.format(esc(line)) for line in port_lines(item)]
+    parts += [markup.overlay.format(esc(line)) for line in overlay_lines(item)]
+    return markup.line_break.join(parts)
+
+
 def dot_node(item: Item) -> str:
     """The DOT attribute list of an item: an HTML-like label and the kind's fill."""
-    title, name = title_and_name(item)
-    parts = [f"<B>{html_escape(title)}</B>"]
-    if name is not None:
-        parts.append(html_escape(name))
-    parts += [f'<FONT POINT-SIZE="9">{html_escape(line)}</FONT>' for line in port_lines(item)]
-    parts += [f"<I>{html_escape(line)}</I>" for line in overlay_lines(item)]
-    attrs = f'label=<{"<BR/>".join(parts)}>, fillcolor="{KIND_COLOURS.get(item.kind, "#eeeeee")}"'
+    attrs = f'label=<{box_label(item, DOT_MARKUP)}>, fillcolor="{KIND_COLOURS.get(item.kind, "#eeeeee")}"'
     if item.collapsed:
         attrs += ', style="rounded,filled,dashed"'
     return attrs + dot_border(item)
@@ -63,14 +95,8 @@ def dot_node(item: Item) -> str:
 
 def mermaid_node(item: Item) -> str:
     """The Mermaid node text of an item: a rounded box with the bold ID, the name and the ports."""
-    title, name = title_and_name(item)
-    parts = [f"<b>{mermaid_escape(title)}</b>"]
-    if name is not None:
-        parts.append(mermaid_escape(name))
-    parts += [f"<small>{mermaid_escape(line)}</small>" for line in port_lines(item)]
-    parts += [f"<i>{mermaid_escape(line)}</i>" for line in overlay_lines(item)]
     cls = item.kind + (",collapsed" if item.collapsed else "")
-    return f'n{item.uid}("{"<br/>".join(parts)}"):::{cls}'
+    return f'n{item.uid}("{box_label(item, MERMAID_MARKUP)}"):::{cls}'
 
 
 RULES = StyleRules(DOT_HEADER, dot_node, mermaid_node, MERMAID_CLASSES, mermaid_border, BORDER_LEGEND)

@@ -411,6 +411,7 @@ def json_schema(
         "required": ["trees"],
         "additionalProperties": False,
         "properties": {
+            "comments": {**_ref("comments"), "description": "comments before the document (before <root> in XML)"},
             "BTCPP_format": {"type": ["string", "number"], "description": "the BT.CPP format version ('4')"},
             "main_tree_to_execute": {**_TEXT, "description": "the ID of the tree that runs"},
             "root_attributes": {**_ref("attributes"), "description": "other attributes of <root>"},

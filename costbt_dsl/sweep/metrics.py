@@ -58,22 +58,32 @@ class RunMetrics:
     @property
     def robot_travel(self) -> float:
         """The robot's path length."""
-        return self.travel.get(ROBOT, 0.0)
+        return _robots(self.travel)
 
     @property
     def worker_travel(self) -> float:
         """The workers' path lengths, summed."""
-        return sum(v for k, v in self.travel.items() if k != ROBOT)
+        return _workers(self.travel)
 
     @property
     def robot_idle(self) -> float:
         """The robot's idle time."""
-        return self.idle.get(ROBOT, 0.0)
+        return _robots(self.idle)
 
     @property
     def worker_idle(self) -> float:
         """The workers' idle times, summed."""
-        return sum(v for k, v in self.idle.items() if k != ROBOT)
+        return _workers(self.idle)
+
+
+def _robots(by_agent: Mapping[str, float]) -> float:
+    """The robot's figure of a per-agent table (0 when it has none)."""
+    return by_agent.get(ROBOT, 0.0)
+
+
+def _workers(by_agent: Mapping[str, float]) -> float:
+    """The sum of the workers' figures (every agent but the robot) of a per-agent table."""
+    return sum(v for k, v in by_agent.items() if k != ROBOT)
 
 
 def lifting_index(task: Task, landmarks: Landmarks, tables: WishaTables) -> float:

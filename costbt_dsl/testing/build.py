@@ -22,9 +22,8 @@ from costbt_dsl.ir.document import Attribute, Node, TreeDef
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import Clock, VirtualClock
 from costbt_dsl.runtime.engine import Tree, build_tree
-from costbt_dsl.runtime.node import Port, RuntimeNode, TreeContext
 from costbt_dsl.testing.recorder import Recorder
-from costbt_dsl.testing.scripted import LeafScript, scripted_leaf
+from costbt_dsl.testing.scripted import LeafScript, scripted_leaf_factory
 
 _SPAN = SourceSpan("<test>", 1, 1)
 
@@ -89,25 +88,16 @@ def build(
     )
     default_script = LeafScript.of([default])
 
-    def factory(
-        spec: NodeSpec,
-        ctx: TreeContext,
-        name: str,
-        path: str,
-        bb: Blackboard,
-        ports: dict[str, Port],
-        span: SourceSpan,
-    ) -> RuntimeNode | None:
+    def script_for(spec: NodeSpec, name: str) -> LeafScript:
         raw = leaves.get(name, leaves.get(spec.id))
-        script = leaf_script(raw) if raw is not None else default_script
-        return scripted_leaf(script, ctx, name, spec.id, path, bb, ports, span)
+        return leaf_script(raw) if raw is not None else default_script
 
     recorder = Recorder()
     tree = build_tree(
         tree_defs,
         "MainTree",
         catalogue,
-        factory,
+        scripted_leaf_factory(script_for),
         clock=clock if clock is not None else VirtualClock(),
         blackboard=blackboard,
         observers=[recorder] if record else [],

@@ -11,10 +11,12 @@ attribute caches in it see one class only.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from costbt_dsl.compile.lower import LeafFactory
 from costbt_dsl.diagnostics import SourceSpan
+from costbt_dsl.ir.catalogue import NodeSpec
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.controls_base import own_code
 from costbt_dsl.runtime.node import ActionNode, ConditionNode, Port, RuntimeNode, TreeContext
@@ -145,3 +147,25 @@ def scripted_leaf(
     else:
         cls = ScriptedCondition if script.kind == "condition" else ScriptedAction
     return cls(ctx, name, node_id, path, bb, ports, span, script)
+
+
+def scripted_leaf_factory(script_for: Callable[[NodeSpec, str], LeafScript]) -> LeafFactory:
+    """A leaf factory whose every leaf is scripted: ``script_for(spec, name)`` gives the script.
+
+    Example::
+
+        factory = scripted_leaf_factory(lambda spec, name: LeafScript.of(["RUNNING", "SUCCESS"]))
+    """
+
+    def factory(
+        spec: NodeSpec,
+        ctx: TreeContext,
+        name: str,
+        path: str,
+        bb: Blackboard,
+        ports: dict[str, Port],
+        span: SourceSpan,
+    ) -> RuntimeNode:
+        return scripted_leaf(script_for(spec, name), ctx, name, spec.id, path, bb, ports, span)
+
+    return factory

@@ -34,7 +34,8 @@ def test_help_has_an_example() -> None:
 
 def test_xml_to_yaml_on_stdout_and_back(tmp_path: Path) -> None:
     code, out, err = invoke("convert", EXPERIMENT, "--to", "yaml")
-    assert code == 0 and err == "" and out.startswith("BTCPP_format: '4'\n")
+    assert code == 0 and err == "" and out.startswith('comments: ["\\n  The experiment of Fusaro et al.')
+    assert "\nBTCPP_format: '4'\n" in out
     yaml_path = tmp_path / "experiment.yaml"
     yaml_path.write_text(out, encoding="utf-8")
     xml_path = tmp_path / "experiment.xml"
@@ -84,7 +85,8 @@ def test_warnings_are_printed_and_conversion_goes_on(tmp_path: Path) -> None:
 
 def test_xml_to_cbt_and_back(tmp_path: Path) -> None:
     code, out, err = invoke("convert", EXPERIMENT, "--to", "cbt")
-    assert code == 0 and err == "" and out.startswith('root BTCPP_format="4" main_tree_to_execute="Boxing"\n')
+    assert code == 0 and err == "" and out.startswith("/*\n  The experiment of Fusaro et al.")
+    assert '*/\nroot BTCPP_format="4" main_tree_to_execute="Boxing"\n' in out
     cbt_path = tmp_path / "experiment.cbt"
     cbt_path.write_text(out, encoding="utf-8")
     for target in ("xml", "yaml", "cbt"):

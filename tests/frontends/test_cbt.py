@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from syntax_corpus import V3_NAMES, assert_through_syntax
 
 from costbt_dsl.diagnostics import Diagnostic, has_errors, render_full
 from costbt_dsl.frontends import _cbt_raw, load_document, parse_xml_file, parse_xml_string
@@ -17,6 +18,7 @@ from costbt_dsl.frontends.cbt_frontend import CODES, parse_cbt_string, read_raw
 from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
 from costbt_dsl.frontends.writers.cbt_writer import comment_lines, quote
 from costbt_dsl.frontends.writers.compare import ir_difference
+from costbt_dsl.frontends.xml_names import is_xml_name
 from costbt_dsl.frontends.yaml_frontend import parse_yaml_string
 from costbt_dsl.loader import load
 
@@ -188,24 +190,23 @@ def test_comments_round_trip(comment: str) -> None:
 
 @pytest.mark.parametrize("value", ["plain", 'q"uote', "back\\slash", "new\nline", "\t\r", "\x01\x7f", "é€😀", ""])
 def test_strings_round_trip(value: str) -> None:
+    """Any value reads back exactly; a quoted name does when XML can spell it, else it is refused (CBT013)."""
     doc, diagnostics = parse(f"tree T {{\n  A v={quote(value)} {quote(value)}={quote(value)}\n}}\n")
-    assert doc is not None and diagnostics == [], diagnostics
+    assert doc is not None, diagnostics
     node = doc.trees[0].root  # type: ignore[attr-defined]
-    assert [(a.name, a.value) for a in node.attributes] == [("v", value), (value, value)] if value else True
+    if is_xml_name(value):
+        assert diagnostics == [] and [(a.name, a.value) for a in node.attributes] == [("v", value), (value, value)]
+    else:
+        name_column = len(f"  A v={quote(value)} ") + 1
+        assert [(d.code, d.span.line, d.span.column) for d in diagnostics] == [("CBT013", 2, name_column)]
+        assert [(a.name, a.value) for a in node.attributes] == [("v", value)]
 
 
 def test_v3_names_survive_the_dsl() -> None:
-    v3 = '<root><BehaviorTree ID="T"><SequenceStar><SubTreePlus ID="S" a="{b}"/><Action ID="SequenceStar"/>'
-    v3 += '</SequenceStar></BehaviorTree><BehaviorTree ID="S"><AlwaysSuccess/></BehaviorTree></root>'
-    doc, _ = parse_xml_string(v3)
+    doc, _ = parse_xml_string(V3_NAMES)
     assert doc is not None
-    text = write_cbt(doc)
+    text = assert_through_syntax(doc, write_cbt, parse_cbt_string)
     assert "SequenceWithMemory <SequenceStar> {" in text and 'SubTree <SubTreePlus> ID="S" a="{b}"' in text
-    again, diagnostics = parse_cbt_string(text)
-    assert again is not None and diagnostics == []
-    assert ir_difference(doc, again) is None
-    xml_again, _ = parse_xml_string(write_xml(again))
-    assert ir_difference(doc, xml_again) is None
 
 
 def test_a_tree_without_id_gets_btcpps_name() -> None:
@@ -326,6 +327,9 @@ ERRORS = [
     ('models {\n  action A ID="A"\n}\n', "CBT011", 2, 12),
     ("tree T {}\n", "CBT012", 1, 8),
     ("tree T {\n  A\n  B\n}\n", "CBT012", 3, 3),
+    ('tree T {\n  A "odd name"="1"\n}\n', "CBT013", 2, 5),  # a port XML cannot spell
+    ('tree T {\n  "odd node" a="1"\n}\n', "CBT013", 2, 3),  # an element XML cannot spell
+    ('models {\n  action A {\n    metadata "odd key"="v"\n  }\n}\n', "CBT013", 3, 14),
 ]
 
 

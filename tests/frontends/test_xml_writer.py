@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 
 import pytest
+from syntax_corpus import corpus_files
 
 from costbt_dsl.diagnostics import has_errors
 from costbt_dsl.frontends import parse_xml_file, parse_xml_string
@@ -14,17 +15,7 @@ from costbt_dsl.frontends.writers.compare import ir_difference, ir_equal
 from costbt_dsl.ir.document import Document
 
 REPO = Path(__file__).resolve().parents[2]
-CORPUS = REPO.parent / "shared" / "corpus" / "btcpp-xml"
 TREES = sorted(str(p) for p in [*REPO.glob("trees/*.xml"), *REPO.glob("trees/paper/*.xml")])
-
-
-def corpus_files() -> list[str]:
-    """Every XML file of the shared corpus (a failure under CI when the corpus is missing)."""
-    if not CORPUS.is_dir():
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"the shared corpus is missing: {CORPUS}")
-        pytest.skip(f"the shared corpus is not here: {CORPUS}")
-    return sorted(str(p) for p in CORPUS.rglob("*.xml"))
 
 
 def clean(path: str) -> Document:

@@ -8,8 +8,15 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from syntax_corpus import (
+    V3_NAMES,
+    assert_converted_files_validate_the_same,
+    assert_through_syntax,
+    corpus_files,
+    corpus_files_if_present,
+)
 
-from costbt_dsl.diagnostics import Diagnostic, has_errors
+from costbt_dsl.diagnostics import has_errors
 from costbt_dsl.frontends import load_document, parse_xml_file, parse_xml_string
 from costbt_dsl.frontends.writers import write_xml, write_yaml
 from costbt_dsl.frontends.writers.compare import ir_difference
@@ -18,17 +25,7 @@ from costbt_dsl.ir.document import Document
 from costbt_dsl.loader import load
 
 REPO = Path(__file__).resolve().parents[2]
-CORPUS = REPO.parent / "shared" / "corpus" / "btcpp-xml"
 TREES = sorted(str(p) for p in [*REPO.glob("trees/*.xml"), *REPO.glob("trees/paper/*.xml")])
-
-
-def corpus_files() -> list[str]:
-    """Every XML file of the shared corpus (a failure under CI when the corpus is missing)."""
-    if not CORPUS.is_dir():
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"the shared corpus is missing: {CORPUS}")
-        pytest.skip(f"the shared corpus is not here: {CORPUS}")
-    return sorted(str(p) for p in CORPUS.rglob("*.xml"))
 
 
 def via_yaml(doc: Document, path: str) -> Document:
@@ -60,26 +57,9 @@ def test_corpus_through_yaml() -> None:
     assert checked >= 50
 
 
-def _codes(diagnostics: list[Diagnostic]) -> list[str]:
-    return sorted(d.code for d in diagnostics)
-
-
 def test_loader_validates_yaml_as_xml(tmp_path: Path) -> None:
     """The converted file validates the same: same codes (the XML front end's own warnings aside)."""
-    files = TREES + (corpus_files() if CORPUS.is_dir() or os.environ.get("CI") == "true" else [])
-    checked = 0
-    for path in files:
-        doc, diagnostics = parse_xml_file(path)
-        if doc is None or has_errors(diagnostics) or doc.includes:
-            continue
-        target = tmp_path / f"{checked}.yaml"
-        target.write_text(write_yaml(doc), encoding="utf-8")
-        for allow_unknown in (False, True):
-            xml, yml = load(path, allow_unknown=allow_unknown), load(str(target), allow_unknown=allow_unknown)
-            expected = [c for c in _codes(xml.diagnostics) if not c.startswith("XML")]
-            assert _codes(yml.diagnostics) == expected, path
-            assert (yml.ok, yml.main_tree) == (xml.ok, xml.main_tree), path
-        checked += 1
+    checked = assert_converted_files_validate_the_same(TREES + corpus_files_if_present(), tmp_path, write_yaml, ".yaml")
     assert checked >= len(TREES)
 
 
@@ -158,17 +138,10 @@ comments_end: [" the end "]
 
 
 def test_v3_names_survive_yaml() -> None:
-    v3 = '<root><BehaviorTree ID="T"><SequenceStar><SubTreePlus ID="S" a="{b}"/><Action ID="SequenceStar"/>'
-    v3 += '</SequenceStar></BehaviorTree><BehaviorTree ID="S"><AlwaysSuccess/></BehaviorTree></root>'
-    doc, _ = parse_xml_string(v3)
+    doc, _ = parse_xml_string(V3_NAMES)
     assert doc is not None
-    text = write_yaml(doc)
+    text = assert_through_syntax(doc, write_yaml, parse_yaml_string)
     assert "xml: {tag: SequenceStar}" in text and "xml: {tag: SubTreePlus}" in text
-    again, diagnostics = parse_yaml_string(text)
-    assert again is not None and diagnostics == []
-    assert ir_difference(doc, again) is None
-    xml_again, _ = parse_xml_string(write_xml(again))
-    assert ir_difference(doc, xml_again) is None
 
 
 def test_includes_of_xml_and_yaml_files(tmp_path: Path) -> None:
@@ -217,6 +190,17 @@ ERRORS = [
     ("trees: []\n---\ntrees: []\n", "YAML009", 3, 1),
     ("trees: [\n", "YAML001", 2, 1),
     ("models:\n  - {kind: widget, ID: X}\ntrees: []\n", "YAML005", 2, 12),
+    (
+        "trees: []\ntasks:\n  - {id: t, position: [1, 2, 3], weight: 1, duration: 3, horizontal: inf}\n",
+        "YAML005",
+        3,
+        70,
+    ),
+    ("trees:\n  - ID: T\n    root:\n      A: {odd name: 1}\n", "YAML012", 4, 11),  # a port XML cannot spell
+    ("trees:\n  - ID: T\n    root:\n      odd node: {}\n", "YAML012", 4, 7),  # an element XML cannot spell
+    ("models:\n  - {kind: action, ID: A, metadata: [[odd key, v]]}\ntrees: []\n", "YAML012", 2, 39),
+    ("root_attributes: {'a b': x}\ntrees: []\n", "YAML012", 1, 19),
+    ("trees:\n  - ID: T\n    root:\n      A: {xml: {tag: 'a b'}}\n", "YAML012", 4, 22),
 ]
 
 

@@ -7,6 +7,7 @@ runs a real uvicorn on a non-loopback address of this machine.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 from collections.abc import Iterator
@@ -200,6 +201,15 @@ def test_presence_switches_the_weights(client: TestClient, served: Served) -> No
     assert client.post("/api/presence", json={"worker": "worker", "present": False}).status_code == 202
     served.session.step()
     assert [e for e in served.events() if e["event"] == "costs"][-1]["weights"] == ALONE_WEIGHTS
+
+
+def test_presence_is_read_only_where_the_backend_reads_it_from_sensors(client: TestClient, served: Served) -> None:
+    # the ros2 session says so (tests/gui/test_ros2_serve.py runs it over DDS); here the sim session is told the same
+    served.session._info = dataclasses.replace(served.session.info, presence_settable=False)  # type: ignore[attr-defined]
+    assert client.get("/api/state").json()["presence_settable"] is False
+    refused(client.post("/api/presence", json={"worker": "worker", "present": True}), "presence-read-only")
+    served.session.step()
+    assert client.get("/api/state").json()["human_present"] is not True
 
 
 def test_wrong_methods_and_paths(client: TestClient) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -30,47 +31,41 @@ def coop_trace(write_trace: WriteTrace) -> str:
     return write_trace(cooperative_trace())
 
 
-@pytest.fixture(scope="session")
-def dry_run_trace(tmp_path_factory: pytest.TempPathFactory) -> str:
-    """A real trace: the paper's experiment tree run on the dry-run backend (costs, plan, blackboard events)."""
+def _one_command_app(name: str, command: Callable[..., None]) -> typer.Typer:
+    """A Typer app holding only ``command`` as the subcommand ``name`` (as the costbt app registers it)."""
+    app = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+    app.command(name)(command)
+    app.callback()(lambda: None)
+    return app
+
+
+def _run_to_trace(args: list[str], path: Path) -> str:
+    """``costbt run ARGS… --trace PATH`` (through a local app holding only ``run``); the trace's path."""
     from typer.testing import CliRunner
 
     from costbt_dsl.cli.run import run
 
-    app = typer.Typer(add_completion=False)
-    app.command("run")(run)
-    app.callback()(lambda: None)
-    path = tmp_path_factory.mktemp("dry") / "experiment.jsonl"
-    result = CliRunner().invoke(
-        app,
-        ["run", str(EXPERIMENT), "--backend", "dry-run", "--script", str(EXPERIMENT_SCRIPT), "--trace", str(path)],
-    )
+    result = CliRunner().invoke(_one_command_app("run", run), ["run", *args, "--trace", str(path)])
     assert result.exit_code == 0, result.stdout + result.stderr
     return str(path)
+
+
+@pytest.fixture(scope="session")
+def dry_run_trace(tmp_path_factory: pytest.TempPathFactory) -> str:
+    """A real trace: the paper's experiment tree run on the dry-run backend (costs, plan, blackboard events)."""
+    path = tmp_path_factory.mktemp("dry") / "experiment.jsonl"
+    return _run_to_trace([str(EXPERIMENT), "--backend", "dry-run", "--script", str(EXPERIMENT_SCRIPT)], path)
 
 
 @pytest.fixture(scope="session")
 def sim_trace(tmp_path_factory: pytest.TempPathFactory) -> str:
     """A real sim trace: the paper's cooperative experiment (``costbt run … --backend sim --scenario …``)."""
-    from typer.testing import CliRunner
-
-    from costbt_dsl.cli.run import run
-
-    app = typer.Typer(add_completion=False)
-    app.command("run")(run)
-    app.callback()(lambda: None)
     path = tmp_path_factory.mktemp("sim") / "cooperative.jsonl"
     scenario = EXPERIMENT.parent / "cooperative.scenario.yaml"
-    args = ["run", str(EXPERIMENT), "--backend", "sim", "--scenario", str(scenario), "--trace", str(path)]
-    result = CliRunner().invoke(app, args)
-    assert result.exit_code == 0, result.stdout + result.stderr
-    return str(path)
+    return _run_to_trace([str(EXPERIMENT), "--backend", "sim", "--scenario", str(scenario)], path)
 
 
 @pytest.fixture(scope="session")
 def plot_app() -> typer.Typer:
     """A Typer app with only the ``plot`` command (the lead registers it in costbt_dsl.cli.app)."""
-    app = typer.Typer(add_completion=False, pretty_exceptions_enable=False)
-    app.command("plot")(plot)
-    app.callback()(lambda: None)
-    return app
+    return _one_command_app("plot", plot)

@@ -5,38 +5,19 @@ Regenerate the golden files with ``COSTBT_REGEN=1 pytest tests/render``.
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
 from pathlib import Path
 
-import networkx as nx
 import pytest
+from render_goldens import EXPERIMENT, HELLO, check_golden, graph_of
 
 from costbt_dsl.compile.graph import graph_from_loaded
 from costbt_dsl.loader import load
 from costbt_dsl.render.dot import RenderError, render_dot, to_dot
 from costbt_dsl.render.mermaid import to_mermaid
 
-REPO = Path(__file__).resolve().parents[2]
-GOLDEN = REPO / "tests" / "golden"
-HELLO = REPO / "trees" / "hello.xml"
-EXPERIMENT = REPO / "trees" / "paper" / "experiment.xml"
 needs_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz's dot is not installed")
-
-
-def graph_of(path: Path) -> nx.DiGraph:
-    loaded = load(str(path))
-    assert loaded.ok and loaded.document is not None and loaded.main_tree is not None
-    return graph_from_loaded(loaded.document, loaded.catalogue, loaded.main_tree)
-
-
-def check_golden(name: str, text: str) -> None:
-    path = GOLDEN / name
-    if os.environ.get("COSTBT_REGEN"):
-        path.write_text(text, "utf-8")
-    assert path.exists(), f"missing golden file {path}: run with COSTBT_REGEN=1"
-    assert text == path.read_text("utf-8"), f"{name} drifted from its golden file (COSTBT_REGEN=1 to accept)"
 
 
 @pytest.mark.parametrize("collapse", [False, True])

@@ -8,42 +8,23 @@ Regenerate the golden files with ``COSTBT_REGEN=1 pytest tests/render``. The ove
 from __future__ import annotations
 
 import json
-import os
 import re
 from pathlib import Path
 
 import networkx as nx
 import pytest
+from render_goldens import EXPERIMENT, GOLDEN, HELLO, check_golden, graph_of
 
-from costbt_dsl.compile.graph import build_graph, graph_from_loaded
+from costbt_dsl.compile.graph import build_graph
 from costbt_dsl.diagnostics import DiagnosticError, SourceSpan
 from costbt_dsl.ir.catalogue import Catalogue
 from costbt_dsl.ir.document import Attribute, Node, TreeDef
-from costbt_dsl.loader import load
 from costbt_dsl.render.dot import to_dot
 from costbt_dsl.render.layout import COLLAPSE_THRESHOLD, Style, layout, should_collapse
 from costbt_dsl.render.mermaid import to_mermaid
 from costbt_dsl.render.overlay import CODES, Overlay, read_overlay
 
-REPO = Path(__file__).resolve().parents[2]
-EXPERIMENT = REPO / "trees" / "paper" / "experiment.xml"
-HELLO = REPO / "trees" / "hello.xml"
-GOLDEN = REPO / "tests" / "golden"
 TRACE = GOLDEN / "experiment.trace.jsonl"
-
-
-def check_golden(name: str, text: str) -> None:
-    path = GOLDEN / name
-    if os.environ.get("COSTBT_REGEN"):
-        path.write_text(text, "utf-8")
-    assert path.exists(), f"missing golden file {path}: run with COSTBT_REGEN=1"
-    assert text == path.read_text("utf-8"), f"{name} drifted from its golden file (COSTBT_REGEN=1 to accept)"
-
-
-def graph_of(path: Path) -> nx.DiGraph:
-    loaded = load(str(path))
-    assert loaded.ok and loaded.document is not None and loaded.main_tree is not None
-    return graph_from_loaded(loaded.document, loaded.catalogue, loaded.main_tree)
 
 
 def golden_name(style: Style, collapse: bool, suffix: str, extra: str = "") -> str:

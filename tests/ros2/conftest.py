@@ -1,9 +1,10 @@
 """Fixtures for the ros2 transport tests: the interface files, and a private loopback DDS domain per test.
 
 Every DDS test gets its own ``ROS_DOMAIN_ID`` and a ``CYCLONEDDS_URI`` that binds Cyclone to the
-loopback interface only, so tests neither see each other nor leave the machine; every node a test
-makes through :func:`make_node` is closed after it. cyclonedds and rosbags come with the ``[ros2]``
-extra: under CI (CI=true) their absence fails the tests, elsewhere it skips them.
+loopback interface only and tags discovery with this process's :data:`DISCOVERY_TAG`, so tests neither
+see each other, nor the tests of another pytest process that drew the same domain id, nor leave the
+machine; every node a test makes through :func:`make_node` is closed after it. cyclonedds and rosbags
+come with the ``[ros2]`` extra: under CI (CI=true) their absence fails the tests, elsewhere it skips them.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import importlib.util
 import itertools
 import os
+import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -18,10 +20,15 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 INTERFACES = REPO / "backends" / "costbt_interfaces"
-#: Cyclone configuration for the tests: loopback only, multicast kept for discovery on lo.
+#: Discovery tag of this test process: participants with another tag (another pytest process, another
+#: engineer's run on the same machine and domain id) are ignored, so a test never sees a foreign action
+#: server or publisher. Subprocesses a test starts inherit ``CYCLONEDDS_URI`` and so the tag.
+DISCOVERY_TAG = f"costbt-tests-{os.getpid()}-{uuid.uuid4().hex[:12]}"
+#: Cyclone configuration for the tests: loopback only (multicast kept for discovery on lo), this
+#: process's discovery tag.
 LOOPBACK_URI = (
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces>"
-    "</General></Domain></CycloneDDS>"
+    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces></General>"
+    f"<Discovery><Tag>{DISCOVERY_TAG}</Tag></Discovery></Domain></CycloneDDS>"
 )
 #: Test domains are drawn from this range (ROS 2 allows 0..232; 0 is everyone's default).
 _DOMAINS = itertools.cycle(range(100 + os.getpid() % 50, 233))

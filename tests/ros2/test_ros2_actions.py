@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from typing import Any
 
 import pytest
+from ros2_waits import WAIT, MakeNode, wait_until
 
 from costbt_backends.ros2.action_client import ActionClient
 from costbt_backends.ros2.action_common import GoalStatus
@@ -15,10 +16,7 @@ from costbt_backends.ros2.interfaces import RosTypes
 from costbt_backends.ros2.node import Ros2Node, ServiceUnavailable
 from costbt_backends.ros2.qos import ACTION_STATUS
 
-WAIT = 5.0  # generous upper bound for loopback round trips; never asserted as a timing
 NAME = "/costbt/execute_task"
-
-MakeNode = Callable[..., Ros2Node]
 
 
 class Robot:
@@ -65,22 +63,13 @@ def _goal(types: RosTypes, task: str) -> Any:
     return types.message(types.execute_task.goal, task_id=task, action_type="PickAndPlace", parameters=[kv])
 
 
-def _wait(predicate: Callable[[], bool]) -> bool:
-    pause = threading.Event()
-    for _ in range(int(WAIT / 0.005)):
-        if predicate():
-            return True
-        pause.wait(0.005)
-    return predicate()
-
-
 def test_goal_runs_reports_feedback_and_status_then_succeeds(setup: Any, types: RosTypes) -> None:
     robot, client, feedback = setup
     handle = client.send_goal(_goal(types, "gear1"), timeout=WAIT)
     assert handle.accepted
     assert robot.started.acquire(timeout=WAIT)
-    assert _wait(lambda: handle.status == GoalStatus.EXECUTING)
-    assert _wait(lambda: bool(feedback))
+    assert wait_until(lambda: handle.status == GoalStatus.EXECUTING)
+    assert wait_until(lambda: bool(feedback))
     assert feedback[0].phase == "moving" and feedback[0].progress == pytest.approx(0.25)
     assert not handle.result.done()
     robot.release.set()
@@ -163,7 +152,7 @@ def test_late_client_sees_the_status_of_running_goals(make_node: MakeNode, types
     late = make_node("late")
     seen: list[Any] = []
     late.subscription(f"{NAME}/_action/status", "action_msgs/msg/GoalStatusArray", seen.append, ACTION_STATUS)
-    assert _wait(lambda: bool(seen) and [s.status for s in seen[-1].status_list] == [GoalStatus.EXECUTING])
+    assert wait_until(lambda: bool(seen) and [s.status for s in seen[-1].status_list] == [GoalStatus.EXECUTING])
     robot.release.set()
     assert robot.server.join(WAIT)
 

@@ -2,17 +2,24 @@
 
 from __future__ import annotations
 
+import os
+import re
+import subprocess
+import sys
 import threading
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import pytest
+from ros2_waits import WAIT, MakeNode
 
 from costbt_backends.ros2 import Ros2Backend
 from costbt_backends.ros2 import qos as ros_qos
+from costbt_backends.ros2.action_client import ActionClient
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
-from costbt_backends.ros2.backend import CODES
+from costbt_backends.ros2.backend import CODES, run_options
 from costbt_backends.ros2.interfaces import RosTypes
 from costbt_backends.ros2.node import Ros2Node
 from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_PRESENT
@@ -21,9 +28,6 @@ from costbt_dsl.diagnostics import DiagnosticError, render_concise
 from costbt_dsl.loader import load
 from costbt_dsl.runtime.runner import RunObserver, RunOptions
 from costbt_dsl.runtime.status import FAILURE, SUCCESS
-
-WAIT = 5.0  # upper bound for loopback round trips; never asserted as a timing
-MakeNode = Callable[..., Ros2Node]
 
 TWO_TASKS = """<root BTCPP_format="4" main_tree_to_execute="Two">
   <BehaviorTree ID="Two">
@@ -178,6 +182,45 @@ def test_server_absent_fails_the_leaf_with_a_reason(
     assert reasons == ["/costbt/execute_task: no action server answered within 0.3 s"]
 
 
+@contextmanager
+def _server_process(uri: str) -> Iterator[None]:
+    """An ExecuteTask server in its own process on this test's domain, its Cyclone configured by ``uri``."""
+    cmd = [sys.executable, str(Path(__file__).with_name("foreign_server.py"))]
+    env = {**os.environ, "CYCLONEDDS_URI": uri}
+    proc = subprocess.Popen(
+        cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
+    try:
+        assert proc.stdout is not None
+        ready = proc.stdout.readline()
+        assert ready == "ready\n", proc.stderr.read() if proc.stderr else ready
+        yield
+    finally:
+        _out, err = proc.communicate(timeout=WAIT)  # closes its stdin: the server closes its node and exits
+    assert proc.returncode == 0, err
+
+
+def test_a_server_in_another_test_process_on_the_same_domain_is_not_seen(
+    tmp_path: Path, make_node: MakeNode, types: RosTypes, worker: Any
+) -> None:
+    """A pytest process that drew this domain id too (another discovery tag) cannot answer our goals."""
+    ours = os.environ["CYCLONEDDS_URI"]  # set by the domain fixture
+    theirs = re.sub(r"<Tag>[^<]*</Tag>", "<Tag>another-pytest-process</Tag>", ours)
+    assert theirs != ours
+    with _server_process(theirs):
+        test_server_absent_fails_the_leaf_with_a_reason(tmp_path, make_node, types, worker)
+
+
+def test_a_server_in_a_process_this_test_starts_is_seen(make_node: MakeNode, types: RosTypes) -> None:
+    """The tag isolates runs, not processes: a child process with this run's tag serves our goals."""
+    with _server_process(os.environ["CYCLONEDDS_URI"]):
+        client = ActionClient(make_node("tree"), "/costbt/execute_task", types.execute_task)
+        assert client.wait_for_server(WAIT)
+        goal = types.message(types.execute_task.goal, task_id="gear1", action_type="PickAndPlace", parameters=[])
+        handle = client.send_goal(goal, WAIT)
+        assert handle.result.result(WAIT).result.message == "foreign robot"
+
+
 def test_ctrl_c_halts_the_tree_and_leaves_no_goal_running(
     tmp_path: Path, make_node: MakeNode, types: RosTypes, worker: Any
 ) -> None:
@@ -199,6 +242,40 @@ def test_bad_domain_id_is_a_located_diagnostic(tmp_path: Path, monkeypatch: pyte
     assert [render_concise(d) for d in info.value.diagnostics] == [
         "$ROS_DOMAIN_ID:1:1: error[ROS101]: ROS_DOMAIN_ID='lab' is not an integer"
     ]
+
+
+def _scenario(tmp_path: Path, text: str) -> str:
+    path = tmp_path / "cell.scenario.yaml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_run_options_without_a_scenario_are_the_requests() -> None:
+    options = run_options(_request())
+    assert (options.period, options.tick_mode, options.ticks, options.until_done) == (0.005, "once", 1000, True)
+
+
+def test_run_options_take_the_scenarios_period_and_tick_mode(tmp_path: Path) -> None:
+    path = _scenario(tmp_path, "period: 0.25\ntick_mode: exactly-once\nduration: 60\n")
+    options = run_options(RunRequest(RunOptions(ticks=7, period=0.01), scenario=path))
+    assert (options.period, options.tick_mode, options.ticks) == (0.25, "exactly-once", 7)
+    given = RunRequest(RunOptions(tick_mode="once"), scenario=path, tick_mode_given=True)
+    assert run_options(given).tick_mode == "once"  # --tick-mode wins over the scenario's
+
+
+def test_an_extra_period_wins_over_the_scenarios(tmp_path: Path) -> None:
+    path = _scenario(tmp_path, "period: 0.25\n")
+    assert run_options(RunRequest(RunOptions(), scenario=path, extra={"period": 0.05})).period == 0.05
+    with pytest.raises(ValueError, match="positive number of seconds, got 0.0"):
+        run_options(RunRequest(RunOptions(), extra={"period": 0}))
+
+
+def test_a_bad_scenario_fails_the_run_before_joining_dds(tmp_path: Path, domain: int) -> None:
+    path = _scenario(tmp_path, "duration: 60\nperiod: -1\n")
+    with pytest.raises(DiagnosticError) as info:
+        Ros2Backend().run(_loaded(tmp_path), RunRequest(RunOptions(), scenario=path))
+    expected = f"{path}:2:9: error[SIM004]: period must be > 0, got -1"
+    assert [render_concise(d) for d in info.value.diagnostics] == [expected]
 
 
 def test_every_backend_code_is_tested() -> None:

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
 from typing import Any
 
 import pytest
+from ros2_waits import WAIT, MakeNode
 
 from costbt_backends.ros2.action_client import ActionClient
 from costbt_backends.ros2.action_common import GoalStatus
@@ -16,9 +16,7 @@ from costbt_backends.ros2.interfaces import RosTypes
 from costbt_backends.ros2.node import Ros2Node
 from costbt_dsl.runtime.status import FAILURE, RUNNING, SUCCESS
 
-WAIT = 5.0  # upper bound for loopback round trips; never asserted as a timing
 NAME = "/costbt/execute_task"
-MakeNode = Callable[..., Ros2Node]
 
 
 class Robot:

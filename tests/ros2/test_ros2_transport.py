@@ -13,15 +13,12 @@ from cyclonedds.builtin_types import DcpsEndpoint
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
+from ros2_waits import WAIT, MakeNode, wait_until
 
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.interfaces import RosTypes
 from costbt_backends.ros2.node import Ros2Node, ServiceUnavailable, domain_id_from_env
 from costbt_backends.ros2.wire import WireTypes
-
-WAIT = 5.0  # seconds: generous upper bounds for loopback discovery and delivery; never asserted as timings
-
-MakeNode = Callable[..., Ros2Node]
 
 
 class Inbox:
@@ -42,13 +39,8 @@ class Inbox:
             return list(self.items)
 
 
-def _wait_matched(check: Callable[[], int], timeout: float = WAIT) -> None:
-    event = threading.Event()
-    for _ in range(int(timeout / 0.01)):
-        if check():
-            return
-        event.wait(0.01)
-    raise AssertionError("endpoints did not match")
+def _wait_matched(check: Callable[[], int]) -> None:
+    assert wait_until(check, step=0.01), "endpoints did not match"
 
 
 def test_bool_over_loopback(make_node: MakeNode, types: RosTypes) -> None:

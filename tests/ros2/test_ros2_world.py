@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import struct
 import threading
-from collections.abc import Callable
 from typing import Any
+
+from ros2_waits import WAIT, MakeNode, wait_until
 
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.interfaces import RosTypes
-from costbt_backends.ros2.node import Publisher, Ros2Node
+from costbt_backends.ros2.node import Publisher
 from costbt_backends.ros2.world import (
     HUMAN_INTENTION,
     HUMAN_POSE,
@@ -19,21 +20,9 @@ from costbt_backends.ros2.world import (
     WorldState,
 )
 
-WAIT = 5.0  # upper bound for loopback delivery; never asserted as a timing
-MakeNode = Callable[..., Ros2Node]
-
-
-def _until(predicate: Callable[[], bool]) -> bool:
-    pause = threading.Event()
-    for _ in range(int(WAIT / 0.005)):
-        if predicate():
-            return True
-        pause.wait(0.005)
-    return predicate()
-
 
 def _matched(pub: Publisher) -> None:
-    assert _until(lambda: pub.matched() > 0)
+    assert wait_until(lambda: pub.matched() > 0)
 
 
 def _pose(types: RosTypes, x: float, y: float, z: float) -> Any:
@@ -73,13 +62,13 @@ def test_world_follows_the_topics(make_node: MakeNode, types: RosTypes) -> None:
     intention.publish(_intention(types, "rotor", Intention.CLAIM))
     intention.publish(_intention(types, "rotor", Intention.DONE))
     expected = {"human_present": True, "human_position": (1.0, 2.0, 0.0), "robot_position": (0.5, 0.0, 0.0)}
-    assert _until(lambda: world.snapshot().tasks_done == ("rotor",))
+    assert wait_until(lambda: world.snapshot().tasks_done == ("rotor",))
     snap = world.snapshot()
     assert {k: getattr(snap, k) for k in expected} == expected
     assert snap.task_claims == {"gear1": "human"}
     intention.publish(_intention(types, "gear1", Intention.RELEASE, worker="someone_else"))  # not theirs: kept
     intention.publish(_intention(types, "gear1", Intention.RELEASE))
-    assert _until(lambda: world.snapshot().task_claims == {})
+    assert wait_until(lambda: world.snapshot().task_claims == {})
 
 
 def test_a_reliable_presence_publisher_matches_the_best_effort_reader(make_node: MakeNode, types: RosTypes) -> None:
@@ -87,7 +76,7 @@ def test_a_reliable_presence_publisher_matches_the_best_effort_reader(make_node:
     present = make_node("cell").publisher(HUMAN_PRESENT, "std_msgs/msg/Bool", ros_qos.DEFAULT)
     _matched(present)
     present.publish(types.message("std_msgs/msg/Bool", data=False))
-    assert _until(lambda: world.snapshot().human_present is False)
+    assert wait_until(lambda: world.snapshot().human_present is False)
 
 
 def test_a_best_effort_intention_publisher_is_not_matched(make_node: MakeNode, types: RosTypes) -> None:
@@ -115,8 +104,8 @@ def test_bad_samples_and_foreign_types_are_warnings(make_node: MakeNode, types: 
     intention.publish(_intention(types, "gear1", Intention.CLAIM, worker=""))
     foreign.publish(types.message("std_msgs/msg/String", data="yes"))
     intention.publish(_intention(types, "gear1", Intention.CLAIM))
-    assert _until(lambda: world.snapshot().task_claims == {"gear1": "human"})
-    assert _until(lambda: len(warnings) >= 5)
+    assert wait_until(lambda: world.snapshot().task_claims == {"gear1": "human"})
+    assert wait_until(lambda: len(warnings) >= 5)
     dropped = [w for w in warnings if w.startswith("/costbt/human/intention: dropped a sample: ")]
     assert len(dropped) == 1 and "not a valid costbt_interfaces/msg/HumanIntention" in dropped[0]
     assert sorted(set(warnings) - set(dropped)) == [

@@ -7,14 +7,13 @@ from typing import TYPE_CHECKING
 from costbt_backends.dryrun.script import DryRunScript, ScriptEvent, load_script
 from costbt_dsl.backend import RunRequest
 from costbt_dsl.compile.build import build_program
-from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.ir.catalogue import NodeSpec
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.engine import Tree
-from costbt_dsl.runtime.node import Observer, Port, RuntimeNode, TreeContext
+from costbt_dsl.runtime.node import Observer
 from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, halt_tree, run
-from costbt_dsl.testing.scripted import LeafScript, scripted_leaf
+from costbt_dsl.testing.scripted import LeafScript, scripted_leaf_factory
 
 if TYPE_CHECKING:
     from costbt_dsl.loader import Loaded
@@ -42,25 +41,25 @@ class DryRunBackend:
         """Build the tree with scripted leaves and the script's initial blackboard."""
         default = LeafScript.of([script.default])
 
-        def factory(
-            spec: NodeSpec,
-            ctx: TreeContext,
-            name: str,
-            path: str,
-            bb: Blackboard,
-            ports: dict[str, Port],
-            span: SourceSpan,
-        ) -> RuntimeNode | None:
+        def script_for(spec: NodeSpec, name: str) -> LeafScript:
             s = script.leaves.get(name) or script.leaves.get(spec.id)
             if s is None:
                 kind = "condition" if spec.kind == "condition" else "action"
                 s = LeafScript(kind, default.returns)
-            return scripted_leaf(s, ctx, name, spec.id, path, bb, ports, span)
+            return s
 
         bb = Blackboard()
         for k, v in script.blackboard.items():
             bb.set(k, v)
-        return build_program(loaded, factory, clock=VirtualClock(), blackboard=bb, observers=observers)
+        return build_program(
+            loaded, scripted_leaf_factory(script_for), clock=VirtualClock(), blackboard=bb, observers=observers
+        )
+
+    def tick_mode(self, request: RunRequest) -> str:
+        """The script's ``tick_mode`` unless ``--tick-mode`` was given. Raises DiagnosticError."""
+        script = self.script_for(request)
+        mode = request.options.tick_mode
+        return mode if request.tick_mode_given or script.tick_mode is None else script.tick_mode
 
     def run(self, loaded: Loaded, request: RunRequest, observer: RunObserver | None = None) -> RunOutcome:
         """Run the main tree under the script. Raises DiagnosticError for a bad script or document."""

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
+from costbt_dsl.frontends.yaml_located import LocatedYamlReader, read_located
 from costbt_dsl.testing.scripted import LEAF_STATUSES, LeafScript
 
 CODES: dict[str, str] = {
@@ -59,20 +59,11 @@ class DryRunScript:
     events: tuple[ScriptEvent, ...] = ()
 
 
-class _Parser:
+class _Parser(LocatedYamlReader[DryRunScript]):
+    """Walks the composed YAML node graph, collecting located diagnostics."""
+
     def __init__(self, path: str) -> None:
-        self.path = path
-        self.diags: list[Diagnostic] = []
-
-    def span(self, node: yaml.Node) -> SourceSpan:
-        m, e = node.start_mark, node.end_mark
-        return SourceSpan(self.path, m.line + 1, m.column + 1, e.line + 1, e.column + 1)
-
-    def err(self, code: str, msg: str, node: yaml.Node) -> None:
-        self.diags.append(error(code, msg, self.span(node)))
-
-    def value(self, node: yaml.Node) -> object:
-        return yaml.safe_load(yaml.serialize(node))
+        super().__init__(path, "DRY001")
 
     def mapping(self, node: yaml.Node, what: str) -> list[tuple[yaml.Node, yaml.Node]]:
         if not isinstance(node, yaml.MappingNode):
@@ -175,10 +166,8 @@ class _Parser:
             if key not in _TOP_KEYS:
                 self.err("DRY002", f"unknown key '{key}' (expected one of {', '.join(sorted(_TOP_KEYS))})", k)
             elif key == "tick_mode":
-                mode = self.value(v)
-                if mode not in ("once", "exactly-once"):
-                    self.err("DRY002", f"tick_mode must be once or exactly-once, got {mode!r}", v)
-                else:
+                mode = self.tick_mode(v, "DRY002")
+                if mode is not None:
                     fields["tick_mode"] = mode
             elif key == "ticks":
                 fields["ticks"] = self.positive_int(v, "ticks")
@@ -213,28 +202,9 @@ class _Parser:
 
 def parse_script_text(text: str, path: str = "<script>") -> DryRunScript:
     """Parse a dry-run script. Raises DiagnosticError listing every problem."""
-    p = _Parser(path)
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
-        raise DiagnosticError(
-            [error("DRY001", f"invalid YAML: {exc.problem or exc}", SourceSpan(path, line, col))]
-        ) from None
-    except yaml.YAMLError as exc:
-        raise DiagnosticError([error("DRY001", f"invalid YAML: {exc}", SourceSpan(path, 1, 1))]) from None
-    script = p.parse(root)
-    if p.diags:
-        raise DiagnosticError(p.diags)
-    return script
+    return _Parser(path).parse_text(text)
 
 
 def load_script(path: str) -> DryRunScript:
     """Read and parse a script file. Raises DiagnosticError (unreadable file, bad YAML, bad content)."""
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DiagnosticError([error("DRY001", f"cannot read script: {exc}", SourceSpan(path, 1, 1))]) from None
-    return parse_script_text(text, path)
+    return parse_script_text(read_located(path, "DRY001", "script"), path)

@@ -7,8 +7,9 @@ writes it on the root blackboard (``robot_position``, ``human_present``, ``human
 ``task_claims``, ``tasks_done``; a value nobody has published yet is left unset) and hands the
 same snapshot to the condition leaves.
 
-The clock is the wall clock; root ticks are paced to ``--period``-like ``options.period`` seconds
-(a tick that runs long is followed at once by the next). Ctrl-C (``KeyboardInterrupt``) halts the
+The clock is the wall clock; root ticks are paced to a period of wall seconds (a tick that runs
+long is followed at once by the next): ``extra["period"]``, else the ``--scenario`` file's
+``period``, else ``options.period`` (:func:`run_options`). Ctrl-C (``KeyboardInterrupt``) halts the
 tree, which cancels each running goal and waits for its acknowledgement, then cancels whatever the
 client still has running, closes the DDS participant, and re-raises so the CLI exits.
 
@@ -16,17 +17,19 @@ Before the first tick the backend waits (boundedly) for the action server and fo
 topics that have publishers to deliver their first samples, so the first tick does not see an empty
 world only because discovery was still under way.
 
-``request.extra`` may set ``action`` (the action's name), ``answer_timeout`` (s, how long a goal
-may wait for the server to accept it: the "server unreachable" bound; also the longest wait for the
-server before the first tick), ``halt_bound`` (s, how long a halt waits for a cancel
-acknowledgement), ``discovery_grace`` and ``world_timeout`` (s, see
-:meth:`~costbt_backends.ros2.world.WorldState.settle`).
+``request.extra`` may set ``period`` (s, see above), ``action`` (the action's name),
+``answer_timeout`` (s, how long a goal may wait for the server to accept it: the "server
+unreachable" bound; also the longest wait for the server before the first tick), ``halt_bound`` (s,
+how long a halt waits for a cancel acknowledgement), ``discovery_grace`` and ``world_timeout`` (s,
+see :meth:`~costbt_backends.ros2.world.WorldState.settle`).
 """
 
 from __future__ import annotations
 
 import importlib.util
+import math
 import threading
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from costbt_dsl.runtime.blackboard import Blackboard
@@ -34,10 +37,14 @@ from costbt_dsl.runtime.clock import WallClock
 from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, halt_tree, run
 
 if TYPE_CHECKING:
+    from costbt_backends.ros2.action_client import ActionClient
+    from costbt_backends.ros2.leaves import Ros2Services
+    from costbt_backends.ros2.node import Ros2Node
+    from costbt_backends.ros2.world import WorldState
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
 
-__all__ = ["CODES", "DEFAULT_ACTION", "Ros2Backend"]
+__all__ = ["CODES", "DEFAULT_ACTION", "Ros2Backend", "Ros2Link", "join", "run_options"]
 
 CODES: dict[str, str] = {
     "ROS101": "ROS_DOMAIN_ID is not an integer in 0..232",
@@ -75,6 +82,10 @@ class Ros2Backend:
 
         return set(LEAVES)
 
+    def tick_mode(self, request: RunRequest) -> str:
+        """The ``--scenario``'s ``tick_mode`` unless ``--tick-mode`` was given (see :func:`run_options`)."""
+        return run_options(request).tick_mode
+
     def run(self, loaded: Loaded, request: RunRequest, observer: RunObserver | None = None) -> RunOutcome:
         """Run the main tree against the robot (see the module docstring).
 
@@ -83,39 +94,18 @@ class Ros2Backend:
                 document cannot be built.
             KeyboardInterrupt: after halting the tree and canceling every goal.
         """
-        from costbt_backends.ros2.action_client import ActionClient
         from costbt_backends.ros2.goal_tracker import cancel_all
-        from costbt_backends.ros2.leaves import SERVICE, Ros2Services
-        from costbt_backends.ros2.node import Ros2Node, domain_id_from_env
-        from costbt_backends.ros2.world import WorldState
-        from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
+        from costbt_backends.ros2.leaves import SERVICE
 
+        options = run_options(request)
+        link = join(loaded, request, "costbt")
         try:
-            domain_id = domain_id_from_env()
-        except ValueError as exc:
-            raise DiagnosticError([error("ROS101", str(exc), SourceSpan("$ROS_DOMAIN_ID", 1, 1))]) from None
-
-        doc = loaded.document
-        tasks = {t.id for t in doc.task_list()} if doc is not None else set()
-        extra = request.extra
-        node = Ros2Node("costbt", domain_id=domain_id)
-        try:
-            client = ActionClient(node, str(extra.get("action", DEFAULT_ACTION)), node.types.execute_task)
-            world = WorldState(node, tasks or None)
-            services = Ros2Services(
-                client=client,
-                answer_timeout=float(extra.get("answer_timeout", DEFAULT_ANSWER_TIMEOUT)),  # type: ignore[arg-type]
-                halt_bound=float(extra.get("halt_bound", DEFAULT_HALT_BOUND)),  # type: ignore[arg-type]
-            )
-            client.wait_for_server(services.answer_timeout)
-            world.settle(
-                float(extra.get("discovery_grace", DEFAULT_DISCOVERY_GRACE)),  # type: ignore[arg-type]
-                float(extra.get("world_timeout", DEFAULT_WORLD_TIMEOUT)),  # type: ignore[arg-type]
-            )
+            link.settle(request)
+            services, world = link.services, link.world
             root_bb = Blackboard()
             tree = _build(loaded, services, SERVICE, root_bb, observer)
             clock = tree.clock
-            period = request.options.period
+            period = options.period
             pause = threading.Event()
 
             def before_tick(k: int) -> None:
@@ -125,44 +115,118 @@ class Ros2Backend:
                 services.world = snapshot
                 _write_world(root_bb, snapshot)
 
-            options = RunOptions(
-                ticks=request.options.ticks,
-                until_done=request.options.until_done,
-                tick_mode=request.options.tick_mode,
-                period=period,
-            )
             try:
                 return run(tree, options, observer, before_tick=before_tick)
             except KeyboardInterrupt:
                 halt_tree(tree, observer)
-                cancel_all(client, services.halt_bound)
+                cancel_all(link.client, services.halt_bound)
                 raise
         finally:
-            node.close()
+            link.node.close()
+
+
+@dataclass
+class Ros2Link:
+    """A ros2 run's connection: the DDS participant, the action client, the world reader, the leaves' services.
+
+    Made by :func:`join`; whoever made it closes ``node``.
+    """
+
+    node: Ros2Node
+    client: ActionClient
+    world: WorldState
+    services: Ros2Services
+
+    def settle(self, request: RunRequest) -> None:
+        """Wait, boundedly, for the action server and the world topics' first samples (the module docstring)."""
+        extra = request.extra
+        self.client.wait_for_server(self.services.answer_timeout)
+        self.world.settle(
+            float(extra.get("discovery_grace", DEFAULT_DISCOVERY_GRACE)),  # type: ignore[arg-type]
+            float(extra.get("world_timeout", DEFAULT_WORLD_TIMEOUT)),  # type: ignore[arg-type]
+        )
+
+
+def join(loaded: Loaded, request: RunRequest, node_name: str) -> Ros2Link:
+    """Join ``$ROS_DOMAIN_ID`` as ``node_name``: the action client, the world reader of the document's tasks.
+
+    ``request.extra`` may name the action and set ``answer_timeout`` and ``halt_bound`` (the module
+    docstring). Nothing waits here: :meth:`Ros2Link.settle` does.
+
+    Raises:
+        DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), or the interface files cannot be read.
+    """
+    from costbt_backends.ros2.action_client import ActionClient
+    from costbt_backends.ros2.leaves import Ros2Services
+    from costbt_backends.ros2.node import Ros2Node, domain_id_from_env
+    from costbt_backends.ros2.world import WorldState
+    from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
+
+    try:
+        domain_id = domain_id_from_env()
+    except ValueError as exc:
+        raise DiagnosticError([error("ROS101", str(exc), SourceSpan("$ROS_DOMAIN_ID", 1, 1))]) from None
+    doc = loaded.document
+    tasks = {t.id for t in doc.task_list()} if doc is not None else set()
+    extra = request.extra
+    node = Ros2Node(node_name, domain_id=domain_id)
+    try:
+        client = ActionClient(node, str(extra.get("action", DEFAULT_ACTION)), node.types.execute_task)
+        world = WorldState(node, tasks or None)
+        services = Ros2Services(
+            client=client,
+            answer_timeout=float(extra.get("answer_timeout", DEFAULT_ANSWER_TIMEOUT)),  # type: ignore[arg-type]
+            halt_bound=float(extra.get("halt_bound", DEFAULT_HALT_BOUND)),  # type: ignore[arg-type]
+        )
+    except BaseException:
+        node.close()
+        raise
+    return Ros2Link(node, client, world, services)
+
+
+def run_options(request: RunRequest) -> RunOptions:
+    """How a ros2 run is paced: ``request.options`` with the period and tick mode it runs at.
+
+    The period (wall seconds per root tick) is ``request.extra["period"]`` when set, else the
+    ``--scenario`` file's ``period`` when one is given (the period the robot process and ``costbt
+    serve --backend ros2`` use for it), else ``request.options.period``. The tick mode is the
+    scenario's ``tick_mode`` when it has one and ``--tick-mode`` was not given.
+
+    Raises:
+        DiagnosticError: the scenario file is invalid (its located ``SIM0xx`` diagnostics).
+        ValueError: ``extra["period"]`` is not a positive number of seconds.
+    """
+    opts = request.options
+    period, tick_mode = opts.period, opts.tick_mode
+    if request.scenario:
+        from costbt_backends.sim.scenario import load_scenario
+
+        scenario = load_scenario(request.scenario)
+        period = scenario.period
+        if scenario.tick_mode is not None and not request.tick_mode_given:
+            tick_mode = scenario.tick_mode
+    if "period" in request.extra:
+        period = float(request.extra["period"])  # type: ignore[arg-type]
+        if not 0.0 < period < math.inf:
+            raise ValueError(f"the ros2 period must be a positive number of seconds, got {period!r}")
+    return RunOptions(ticks=opts.ticks, until_done=opts.until_done, tick_mode=tick_mode, period=period)
 
 
 def _build(loaded: Loaded, services: Any, key: str, root_bb: Blackboard, observer: RunObserver | None) -> Any:
     """The runtime tree with the ros2 leaves, on the wall clock."""
     from costbt_backends.ros2.leaves import LEAVES
-    from costbt_dsl.compile.build import build_program
-    from costbt_dsl.compile.lower import LoweringError
-    from costbt_dsl.runtime.node import NodeRuntimeError
-
-    def factory(spec: Any, ctx: Any, name: str, path: str, bb: Blackboard, ports: Any, span: Any) -> Any:
-        cls = LEAVES.get(spec.id)
-        if cls is None:
-            return None
-        ctx.services[key] = services
-        try:
-            return cls(ctx, name, spec.id, path, bb, ports, (), span)
-        except NodeRuntimeError as exc:  # a missing port: a located BLD001 diagnostic
-            raise LoweringError(exc.message, span) from None
+    from costbt_dsl.compile.build import build_with_leaves
 
     # A trace writer observes nodes too (on_leaf, on_halt, on_status); a plain RunObserver does not.
     observers = [observer] if observer is not None and hasattr(observer, "on_leaf") else []
-    tree = build_program(loaded, factory, clock=WallClock(), blackboard=root_bb, observers=observers)  # type: ignore[arg-type]
-    tree.ctx.services[key] = services
-    return tree
+    return build_with_leaves(
+        loaded,
+        LEAVES,
+        {key: services},
+        clock=WallClock(),
+        blackboard=root_bb,
+        observers=observers,  # type: ignore[arg-type]
+    )
 
 
 def _write_world(bb: Blackboard, snapshot: Any) -> None:

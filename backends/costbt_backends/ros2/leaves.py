@@ -27,8 +27,9 @@ from typing import Any, ClassVar
 from costbt_backends.ros2.action_client import ActionClient
 from costbt_backends.ros2.goal_tracker import GoalTracker, Verdict
 from costbt_backends.ros2.world import WorldSnapshot
+from costbt_dsl.compile.build import leaf_service, required_port
 from costbt_dsl.runtime import status as st
-from costbt_dsl.runtime.node import ConditionNode, Port, RuntimeNode, StatefulActionNode
+from costbt_dsl.runtime.node import ConditionNode, RuntimeNode, StatefulActionNode
 
 __all__ = ["LEAVES", "SERVICE", "Ros2Services"]
 
@@ -49,17 +50,7 @@ class Ros2Services:
 
 
 def _services(node: RuntimeNode) -> Ros2Services:
-    found = node.ctx.services.get(SERVICE)
-    if not isinstance(found, Ros2Services):
-        raise node.fail(f"'{node.id}' is a ros2 leaf and runs only on the ros2 backend")
-    return found
-
-
-def _required(node: RuntimeNode, name: str) -> Port:
-    port = node.ports.get(name)
-    if port is None or not port.is_set:
-        raise node.fail(f"'{node.id}' needs the port '{name}'")
-    return port
+    return leaf_service(node, SERVICE, Ros2Services, "ros2")
 
 
 class ExecuteTaskNode(StatefulActionNode):
@@ -71,7 +62,7 @@ class ExecuteTaskNode(StatefulActionNode):
         """Find the services and the task port."""
         super().setup()
         self.services = _services(self)
-        self.task_port = _required(self, self.port_name)
+        self.task_port = required_port(self, self.port_name)
         self.tracker: GoalTracker | None = None
 
     def on_start(self) -> int:
@@ -156,13 +147,17 @@ class _WorldCondition(ConditionNode):
         return result
 
 
-class IsHumanDoingNode(_WorldCondition):
-    """SUCCESS while a worker holds a claim on the task."""
+class _TaskCondition(_WorldCondition):
+    """A condition about the task named by port ``task``."""
 
     def setup(self) -> None:
         """Also find the task port."""
         super().setup()
-        self.task_port = _required(self, "task")
+        self.task_port = required_port(self, "task")
+
+
+class IsHumanDoingNode(_TaskCondition):
+    """SUCCESS while a worker holds a claim on the task."""
 
     def execute_tick(self) -> int:
         """A claim by someone other than the robot."""
@@ -170,13 +165,8 @@ class IsHumanDoingNode(_WorldCondition):
         return self.answer(agent is not None and agent != ROBOT_ID)
 
 
-class IsTaskDoneNode(_WorldCondition):
+class IsTaskDoneNode(_TaskCondition):
     """SUCCESS once someone finished the task."""
-
-    def setup(self) -> None:
-        """Also find the task port."""
-        super().setup()
-        self.task_port = _required(self, "task")
 
     def execute_tick(self) -> int:
         """The task is in ``tasks_done``."""

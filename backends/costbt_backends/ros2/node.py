@@ -21,9 +21,9 @@ import os
 import re
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future
-from typing import Any
+from typing import Any, TypeVar
 
 from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
 from cyclonedds.builtin_types import DcpsEndpoint
@@ -137,6 +137,32 @@ def _guarded(callback: Callable[[Any], object], message: object, warn: Warn, whe
         warn(f"{where}: callback failed: {type(exc).__name__}: {exc}")
 
 
+D = TypeVar("D")
+
+
+def _decoded(
+    reader: DataReader[RawSample] | None,
+    decode: Callable[[bytes], D],
+    dropped: Callable[[MalformedSample], None],
+) -> Iterator[tuple[RawSample, D]]:
+    """The samples ``reader`` holds now that carry data, each with its decoded payload.
+
+    A dispose or unregister (no data) is skipped; a payload that does not decode goes to
+    ``dropped`` and is skipped. ``reader`` is None while it is being deleted: nothing then.
+    """
+    if reader is None:
+        return
+    for sample in reader.take(N=64):
+        if not isinstance(sample, RawSample):
+            continue
+        try:
+            value = decode(sample.payload)
+        except MalformedSample as exc:
+            dropped(exc)
+            continue
+        yield sample, value
+
+
 def _delete(entity: Entity) -> None:
     """Delete a DDS entity now (Cyclone's Python API deletes in ``__del__``; there is no close())."""
     entity.__del__()
@@ -198,23 +224,49 @@ class Subscription:
         self._on_data(self._reader)
 
     def _on_data(self, reader: DataReader[RawSample] | None) -> None:
-        if reader is None:  # the reader is being deleted
-            return
-        for sample in reader.take(N=64):
-            if not isinstance(sample, RawSample):  # a dispose or unregister: no data
-                continue
-            try:
-                message = self._codec.decode(sample.payload, self.ros_type)
-            except MalformedSample as exc:
-                self.dropped += 1
-                self._warn(f"{self.name}: dropped a sample: {exc}")
-                continue
+        for _sample, message in _decoded(reader, self._decode, self._drop):
             self.received += 1
             _guarded(self._callback, message, self._warn, self.name)
+
+    def _decode(self, payload: bytes) -> Any:
+        return self._codec.decode(payload, self.ros_type)
+
+    def _drop(self, exc: MalformedSample) -> None:
+        self.dropped += 1
+        self._warn(f"{self.name}: dropped a sample: {exc}")
 
     def matched(self) -> int:
         """How many writers this subscription is matched with now."""
         return len(self._reader.get_matched_publications())
+
+
+def _service_writer(node: Ros2Node, topic: str, ros_type: str, user_data: str) -> DataWriter[Any]:
+    """A writer of a service's request or reply topic: service QoS, the endpoint's USER_DATA, owned by ``node``."""
+    writer: DataWriter[Any] = DataWriter(
+        node.participant,
+        node.topic(topic, ros_type, ros_qos.SERVICES, request_header=True),
+        qos=ros_qos.SERVICES.to_dds(user_data),
+    )
+    node.own(writer)
+    return writer
+
+
+def _service_reader(
+    node: Ros2Node,
+    topic: str,
+    ros_type: str,
+    user_data: str,
+    on_data: Callable[[DataReader[RawSample] | None], None],
+) -> DataReader[RawSample]:
+    """A reader of a service's request or reply topic calling ``on_data``, like :func:`_service_writer`'s writer."""
+    reader: DataReader[RawSample] = DataReader(
+        node.participant,
+        node.topic(topic, ros_type, ros_qos.SERVICES, request_header=True),
+        qos=ros_qos.SERVICES.to_dds(user_data),
+        listener=Listener(on_data_available=on_data),
+    )
+    node.own(reader)
+    return reader
 
 
 class ServiceClient:
@@ -233,21 +285,10 @@ class ServiceClient:
         request_topic, reply_topic = service_topics(name)
         user_data = f"clientid={node.next_endpoint_id()};"
         self._sample_type = node.wire.topic_type(request_type, request_header=True)
-        self._writer = DataWriter(
-            node.participant,
-            node.topic(request_topic, request_type, ros_qos.SERVICES, request_header=True),
-            qos=ros_qos.SERVICES.to_dds(user_data),
-        )
-        node.own(self._writer)
+        self._writer = _service_writer(node, request_topic, request_type, user_data)
         #: rmw_cyclonedds identifies a client by its request writer's instance handle.
         self.guid = self._writer.get_instance_handle() & 0xFFFF_FFFF_FFFF_FFFF  # the binding gives it signed
-        self._reader: DataReader[RawSample] = DataReader(
-            node.participant,
-            node.topic(reply_topic, response_type, ros_qos.SERVICES, request_header=True),
-            qos=ros_qos.SERVICES.to_dds(user_data),
-            listener=Listener(on_data_available=self._on_reply),
-        )
-        node.own(self._reader)
+        self._reader = _service_reader(node, reply_topic, response_type, user_data, self._on_reply)
 
     def is_ready(self) -> bool:
         """Whether a service is matched on both the request and the reply topic."""
@@ -291,22 +332,19 @@ class ServiceClient:
             self._pending.pop(seq, None)
 
     def _on_reply(self, reader: DataReader[RawSample] | None) -> None:
-        if reader is None:  # the reader is being deleted
-            return
-        for sample in reader.take(N=64):
-            if not isinstance(sample, RawSample):
-                continue
-            try:
-                header, response = self._codec.decode_request(sample.payload, self.response_type)
-            except MalformedSample as exc:
-                self._warn(f"{self.name}: dropped a reply: {exc}")
-                continue
+        for _sample, (header, response) in _decoded(reader, self._decode, self._drop):
             if header.guid != self.guid:
                 continue  # another client's reply
             with self._lock:
                 future = self._pending.pop(header.seq, None)
             if future is not None and future.set_running_or_notify_cancel():
                 future.set_result(response)
+
+    def _decode(self, payload: bytes) -> tuple[RequestHeader, Any]:
+        return self._codec.decode_request(payload, self.response_type)
+
+    def _drop(self, exc: MalformedSample) -> None:
+        self._warn(f"{self.name}: dropped a reply: {exc}")
 
 
 #: Sends the response to one request; may be called later, from any thread, once.
@@ -342,33 +380,19 @@ class ServiceServer:
         request_topic, reply_topic = service_topics(name)
         user_data = f"serviceid={node.next_endpoint_id()};"
         self._sample_type = node.wire.topic_type(response_type, request_header=True)
-        self._writer = DataWriter(
-            node.participant,
-            node.topic(reply_topic, response_type, ros_qos.SERVICES, request_header=True),
-            qos=ros_qos.SERVICES.to_dds(user_data),
-        )
-        node.own(self._writer)
-        self._reader: DataReader[RawSample] = DataReader(
-            node.participant,
-            node.topic(request_topic, request_type, ros_qos.SERVICES, request_header=True),
-            qos=ros_qos.SERVICES.to_dds(user_data),
-            listener=Listener(on_data_available=self._on_request),
-        )
-        node.own(self._reader)
+        self._writer = _service_writer(node, reply_topic, response_type, user_data)
+        self._reader = _service_reader(node, request_topic, request_type, user_data, self._on_request)
 
     def _on_request(self, reader: DataReader[RawSample] | None) -> None:
-        if reader is None:  # the reader is being deleted
-            return
-        for sample in reader.take(N=64):
-            if not isinstance(sample, RawSample):
-                continue
-            try:
-                header, request = self._codec.decode_request(sample.payload, self.request_type)
-            except MalformedSample as exc:
-                self._warn(f"{self.name}: dropped a request: {exc}")
-                continue
+        for sample, (header, request) in _decoded(reader, self._decode, self._drop):
             handle = _bind_reply(self._handler, self._replier(header, self._client_id(sample)))
             _guarded(handle, request, self._warn, self.name)
+
+    def _decode(self, payload: bytes) -> tuple[RequestHeader, Any]:
+        return self._codec.decode_request(payload, self.request_type)
+
+    def _drop(self, exc: MalformedSample) -> None:
+        self._warn(f"{self.name}: dropped a request: {exc}")
 
     def _client_id(self, sample: RawSample) -> str | None:
         """The ``clientid`` the request's writer announced in USER_DATA (rmw_cyclonedds clients do)."""

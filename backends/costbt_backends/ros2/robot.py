@@ -10,7 +10,10 @@ It serves ``costbt_interfaces/action/ExecuteTask`` on ``/costbt/execute_task`` w
 :class:`~costbt_backends.sim.cell.Cell` (``action_type`` ``PickAndPlace``/``MoveTo``/``Pick``/``Place``
 → the cell's ``pick_and_place``/``move``/``pick``/``place`` on ``task_id``) and publishes what the
 cell shows: ``/costbt/human/present`` and the poses (sensor data QoS, every step), and the workers'
-claims, releases and finished tasks on ``/costbt/human/intention`` (reliable). The cell's clock
+claims, releases and finished tasks on ``/costbt/human/intention`` (reliable). A ``CLAIM`` another
+node publishes there (``costbt serve``'s page, say) is handed to the cell's worker of that id at
+the next step, as a scripted claim would be (the process's own claims coming back are skipped;
+an unknown worker or task is a warning). The cell's clock
 starts with the first goal (so the scenario's timeline lines up with the tree's first tick, as in
 the sim); then the cell steps every ``--period`` wall seconds by ``period × --speed`` virtual
 seconds (``--period`` defaults to the scenario's). The tasks' positions come from the tree
@@ -23,6 +26,7 @@ goals are aborted). Every task event of the cell is printed as a line ``<virtual
 from __future__ import annotations
 
 import argparse
+import collections
 import queue
 import signal
 import sys
@@ -92,12 +96,29 @@ class RobotProcess:
         self._inbox: queue.SimpleQueue[_Ticket] = queue.SimpleQueue()
         self._active: list[_Ticket] = []
         self._events: list[tuple[str, str, str]] = []  # (task, agent, phase) from the cell's sink
+        self._claims_heard: queue.SimpleQueue[tuple[str, str]] = queue.SimpleQueue()  # (worker, task)
+        self._own_claims: collections.Counter[tuple[str, str]] = collections.Counter()  # published, not heard back
+        self._own_lock = threading.Lock()
         cell.sink = self._on_cell_event
         self.present = node.publisher(HUMAN_PRESENT, "std_msgs/msg/Bool", ros_qos.SENSOR_DATA)
         self.human_pose = node.publisher(HUMAN_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
         self.robot_pose = node.publisher(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
         self.intentions = node.publisher(HUMAN_INTENTION, "costbt_interfaces/msg/HumanIntention", ros_qos.DEFAULT)
         self.server = ActionServer(node, action, self.types.execute_task, self._execute, accept=self._accept)
+        self.claims = node.subscription(
+            HUMAN_INTENTION, "costbt_interfaces/msg/HumanIntention", self._on_intention, ros_qos.DEFAULT
+        )
+
+    def _on_intention(self, message: Any) -> None:
+        """Cyclone's thread: queue another node's CLAIM for the stepping thread (skip this process's own)."""
+        if int(message.intention) != Intention.CLAIM:
+            return
+        key = (str(message.worker_id), str(message.task_id))
+        with self._own_lock:
+            if self._own_claims[key] > 0:
+                self._own_claims[key] -= 1
+                return
+        self._claims_heard.put(key)
 
     # --- goals (executor threads)
 
@@ -134,6 +155,15 @@ class RobotProcess:
     def step(self, dt: float) -> None:
         """Take new goals and cancels, step the cell by ``dt`` virtual seconds, end goals, publish."""
         cell = self.cell
+        while True:
+            try:
+                worker, task = self._claims_heard.get_nowait()
+            except queue.Empty:
+                break
+            try:
+                cell.claim(worker, task)
+            except CellError as exc:
+                self.node.warn(f"{HUMAN_INTENTION}: ignored a claim of {task!r} by {worker!r}: {exc}")
         while True:
             try:
                 ticket = self._inbox.get_nowait()
@@ -177,6 +207,9 @@ class RobotProcess:
             code = _PHASES.get(phase)
             if code is None or agent == ROBOT_ID:
                 continue
+            if code == Intention.CLAIM:
+                with self._own_lock:
+                    self._own_claims[(agent, task)] += 1
             self.intentions.publish(
                 types.message(
                     "costbt_interfaces/msg/HumanIntention",

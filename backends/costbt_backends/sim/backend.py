@@ -29,15 +29,13 @@ from costbt_backends.sim.leaves import LEAVES, SERVICE, SimWorld
 from costbt_backends.sim.scenario import Scenario, Vec3, check_against_tasks, load_scenario
 from costbt_backends.sim.world import WorldPublisher
 from costbt_dsl.backend import RunRequest
-from costbt_dsl.compile.build import build_program
-from costbt_dsl.compile.lower import LoweringError
-from costbt_dsl.diagnostics import DiagnosticError, SourceSpan
-from costbt_dsl.ir.catalogue import NodeSpec
+from costbt_dsl.compile.build import build_with_leaves
+from costbt_dsl.diagnostics import DiagnosticError
 from costbt_dsl.ir.document import Document
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import Clock, VirtualClock
 from costbt_dsl.runtime.engine import Tree
-from costbt_dsl.runtime.node import NodeRuntimeError, Observer, Port, RuntimeNode, TreeContext
+from costbt_dsl.runtime.node import Observer
 from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, run
 
 if TYPE_CHECKING:
@@ -135,26 +133,9 @@ def build_sim(
     world = SimWorld(cell, WorldPublisher(cell, root_bb))
     world.publisher.publish()
 
-    def factory(
-        spec: NodeSpec,
-        ctx: TreeContext,
-        name: str,
-        path: str,
-        bb: Blackboard,
-        ports: dict[str, Port],
-        span: SourceSpan,
-    ) -> RuntimeNode | None:
-        cls = LEAVES.get(spec.id)
-        if cls is None:
-            return None
-        ctx.services[SERVICE] = world
-        try:
-            return cls(ctx, name, spec.id, path, bb, ports, (), span)
-        except NodeRuntimeError as exc:  # a missing port: a located BLD001 diagnostic
-            raise LoweringError(exc.message, span) from None
-
-    tree = build_program(loaded, factory, clock=clock or SimClock(), blackboard=root_bb, observers=observers or [])
-    tree.ctx.services[SERVICE] = world
+    tree = build_with_leaves(
+        loaded, LEAVES, {SERVICE: world}, clock=clock or SimClock(), blackboard=root_bb, observers=observers or []
+    )
     program = SimProgram(tree, cell, world, scenario, seed)
 
     def sink(event: str, **fields: object) -> None:
@@ -183,6 +164,12 @@ class SimBackend:
     def scenario_for(self, request: RunRequest) -> Scenario:
         """The request's scenario (the defaults when none was given). Raises DiagnosticError."""
         return load_scenario(request.scenario) if request.scenario else Scenario("<none>")
+
+    def tick_mode(self, request: RunRequest) -> str:
+        """The scenario's ``tick_mode`` unless ``--tick-mode`` was given. Raises DiagnosticError."""
+        scenario = self.scenario_for(request)
+        mode = request.options.tick_mode
+        return mode if request.tick_mode_given or scenario.tick_mode is None else scenario.tick_mode
 
     def run(self, loaded: Loaded, request: RunRequest, observer: RunObserver | None = None) -> RunOutcome:
         """Run the main tree in the scenario's cell. Raises DiagnosticError for a bad scenario."""

@@ -24,8 +24,9 @@ from typing import ClassVar
 from costbt_backends.sim.cell import FAILED, RUNNING, SUCCEEDED, Cell, CellError
 from costbt_backends.sim.scenario import ROBOT_ID
 from costbt_backends.sim.world import WorldPublisher
+from costbt_dsl.compile.build import leaf_service, required_port
 from costbt_dsl.runtime import status as st
-from costbt_dsl.runtime.node import ConditionNode, Port, RuntimeNode, StatefulActionNode
+from costbt_dsl.runtime.node import ConditionNode, RuntimeNode, StatefulActionNode
 
 #: The key of the sim world in ``TreeContext.services``.
 SERVICE = "sim"
@@ -40,17 +41,7 @@ class SimWorld:
 
 
 def _world(node: RuntimeNode) -> SimWorld:
-    world = node.ctx.services.get(SERVICE)
-    if not isinstance(world, SimWorld):
-        raise node.fail(f"'{node.id}' is a sim leaf and runs only on the sim backend")
-    return world
-
-
-def _required(node: RuntimeNode, name: str) -> Port:
-    port = node.ports.get(name)
-    if port is None or not port.is_set:
-        raise node.fail(f"'{node.id}' needs the port '{name}'")
-    return port
+    return leaf_service(node, SERVICE, SimWorld, "sim")
 
 
 class _SimAction(StatefulActionNode):
@@ -63,7 +54,7 @@ class _SimAction(StatefulActionNode):
         """Find the world and the target port."""
         super().setup()
         self.world = _world(self)
-        self.target_port = _required(self, self.port_name)
+        self.target_port = required_port(self, self.port_name)
         self.action = 0
 
     def on_start(self) -> int:
@@ -131,7 +122,7 @@ class _TaskCondition(ConditionNode):
         """Find the world and the task port."""
         super().setup()
         self.world = _world(self)
-        self.task_port = _required(self, "task")
+        self.task_port = required_port(self, "task")
 
 
 class IsHumanDoingNode(_TaskCondition):

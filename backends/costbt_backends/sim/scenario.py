@@ -37,7 +37,8 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
+from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
+from costbt_dsl.frontends.yaml_located import LocatedYamlReader, is_number, read_located
 
 CODES: dict[str, str] = {
     "SIM001": "the scenario file cannot be read or is not valid YAML",
@@ -152,24 +153,13 @@ def landmarks_for_stature(stature: float) -> tuple[float, float, float]:
     return (DEFAULT_LANDMARKS[0] * k, DEFAULT_LANDMARKS[1] * k, DEFAULT_LANDMARKS[2] * k)
 
 
-class _Parser:
+class _Parser(LocatedYamlReader[Scenario]):
     """Walks the composed YAML node graph, collecting located diagnostics."""
 
     def __init__(self, path: str) -> None:
-        self.path = path
-        self.diags: list[Diagnostic] = []
+        super().__init__(path, "SIM001")
 
     # -- helpers ------------------------------------------------------------------------------
-    def span(self, node: yaml.Node) -> SourceSpan:
-        m, e = node.start_mark, node.end_mark
-        return SourceSpan(self.path, m.line + 1, m.column + 1, e.line + 1, e.column + 1)
-
-    def err(self, code: str, msg: str, node: yaml.Node) -> None:
-        self.diags.append(error(code, msg, self.span(node)))
-
-    def value(self, node: yaml.Node) -> object:
-        return yaml.safe_load(yaml.serialize(node))
-
     def mapping(self, node: yaml.Node, what: str, keys: tuple[str, ...]) -> list[tuple[str, yaml.Node, yaml.Node]]:
         """The (key, key node, value node) pairs of a mapping; unknown keys are SIM002."""
         if not isinstance(node, yaml.MappingNode):
@@ -187,7 +177,7 @@ class _Parser:
     def number(self, node: yaml.Node, what: str, *, positive: bool = False, minimum: float = 0.0) -> float | None:
         """A finite number ≥ ``minimum`` (> 0 when ``positive``)."""
         v = self.value(node)
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        if not is_number(v):
             self.err("SIM003", f"{what} must be a number, got {v!r}", node)
             return None
         if positive and v <= 0:
@@ -206,7 +196,7 @@ class _Parser:
         out = []
         for item in node.value:
             v = self.value(item)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            if not is_number(v):
                 self.err("SIM003", f"{what}: {v!r} is not a number", item)
                 return None
             out.append(float(v))
@@ -389,11 +379,7 @@ class _Parser:
             elif key == "noise":
                 fields["noise"] = self.number(v, "noise")
             elif key == "tick_mode":
-                mode = self.value(v)
-                if mode not in ("once", "exactly-once"):
-                    self.err("SIM003", f"tick_mode must be once or exactly-once, got {mode!r}", v)
-                else:
-                    fields["tick_mode"] = mode
+                fields["tick_mode"] = self.tick_mode(v, "SIM003")
             elif key == "robot":
                 fields["robot"] = self.robot(v)
             elif key == "box":
@@ -435,31 +421,12 @@ class _Parser:
 
 def parse_scenario_text(text: str, path: str = "<scenario>") -> Scenario:
     """Parse a scenario. Raises DiagnosticError listing every problem."""
-    p = _Parser(path)
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
-        raise DiagnosticError(
-            [error("SIM001", f"invalid YAML: {exc.problem or exc}", SourceSpan(path, line, col))]
-        ) from None
-    except yaml.YAMLError as exc:
-        raise DiagnosticError([error("SIM001", f"invalid YAML: {exc}", SourceSpan(path, 1, 1))]) from None
-    scenario = p.parse(root)
-    if p.diags:
-        raise DiagnosticError(p.diags)
-    return scenario
+    return _Parser(path).parse_text(text)
 
 
 def load_scenario(path: str) -> Scenario:
     """Read and parse a scenario file. Raises DiagnosticError (unreadable file, bad YAML, bad content)."""
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DiagnosticError([error("SIM001", f"cannot read scenario: {exc}", SourceSpan(path, 1, 1))]) from None
-    return parse_scenario_text(text, path)
+    return parse_scenario_text(read_located(path, "SIM001", "scenario"), path)
 
 
 def check_against_tasks(scenario: Scenario, task_ids: list[str]) -> list[Diagnostic]:

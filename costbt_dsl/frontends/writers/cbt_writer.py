@@ -13,7 +13,8 @@ tree T {
 }
 
 The output is canonical: one item per line, two spaces of indentation, top-level items in a fixed
-order (root, includes, trees, models, tasks, cost model, weights) separated by blank lines, attributes in
+order (the leading comments and root, includes, trees, models, tasks, cost model, weights) separated by
+blank lines, a bare ``root`` header only when there are leading comments to hold, attributes in
 the source's order after ``ID`` and ``name``, fields in the order the source wrote them. Writing the
 IR read from the output gives the same bytes, and reading it gives the same IR, spans aside.
 """
@@ -27,9 +28,9 @@ from costbt_dsl.frontends._cbt_raw import ATTR, NAME, NODE_ID, TYPE
 from costbt_dsl.frontends.writers.xml_writer import (
     cost_model_fields,
     format_number,
-    is_implicit_default,
     rule_fields,
     task_fields,
+    written_default,
 )
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Document, Include, Node, NodeModel, PortModel, TreeDef
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, WeightSchedule
@@ -96,7 +97,9 @@ class _Writer:
         if doc.main_tree is not None:
             header.append(_attr("main_tree_to_execute", doc.main_tree))
         header.extend(_attr(a.name, a.value) for a in doc.attributes)
-        if header:
+        self.comments(0, doc.comments_before)
+        if header or doc.comments_before:
+            # The leading comments belong to the header: without one they would be read as the first item's.
             self.emit(0, " ".join(["root", *header]))
         if doc.includes:
             self.blank()
@@ -225,7 +228,7 @@ class _Writer:
         self.emit(0, f"cost model {{ {fields} }}")
 
     def schedule(self, schedule: WeightSchedule) -> None:
-        default = None if is_implicit_default(schedule.default) else schedule.default
+        default = written_default(schedule)
         if not schedule.rules and default is None:
             self.emit(0, "weights {}")
             return

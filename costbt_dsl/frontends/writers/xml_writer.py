@@ -12,16 +12,18 @@
 
 What the reader keeps, the writer gives back: ``main_tree_to_execute`` and the other ``<root>``
 attributes, each node's element syntax (``<Sequence>`` or ``<Control ID="Sequence">``) and tag, the
-attributes in source order (``ID`` and ``name`` first), comments before elements and after the last
-child, ``<TreeNodesModel>``, ``<include>`` and the ``costbt:`` extension elements (Tasks, CostModel,
-WeightSchedule, with the ``xmlns:costbt`` declaration). Reading the output again gives the same IR,
-spans aside. Formatting (indentation, quotes, line breaks inside tags) is the writer's own.
+attributes in source order (``ID`` and ``name`` first), comments before ``<root>`` (after the XML
+declaration), before elements and after the last child, ``<TreeNodesModel>``, ``<include>`` and the
+``costbt:`` extension elements (Tasks, CostModel, WeightSchedule, with the ``xmlns:costbt``
+declaration). Reading the output again gives the same IR, spans aside. Formatting (indentation,
+quotes, line breaks inside tags) is the writer's own.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
+from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS
 from costbt_dsl.frontends.xml_costbt import COSTBT_NS
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Document, Include, Node, NodeModel, TreeDef
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
@@ -39,20 +41,6 @@ _MODEL_TAGS = {
 _PORT_TAGS = {"input": "input_port", "output": "output_port", "inout": "inout_port"}
 #: Namespace URIs for attribute prefixes the IR keeps without their declaration.
 _KNOWN_PREFIXES = {"xsi": "http://www.w3.org/2001/XMLSchema-instance"}
-_TASK_FIELDS = (
-    "id",
-    "position",
-    "weight",
-    "duration",
-    "mean_duration",
-    "horizontal",
-    "twist",
-    "lifts_per_minute",
-    "hours_per_day",
-    "agents",
-    "description",
-)
-_MODEL_FIELDS = ("terms", "epsilon", "ergonomics", "duration_agent")
 _RULE_FIELDS = ("name", "when", "eta", "rho", "xi", "upsilon")
 
 
@@ -120,6 +108,7 @@ class _Writer:
         if doc.tasks or doc.cost_model is not None or doc.schedule is not None:
             pairs.append(("xmlns:costbt", COSTBT_NS))
         self.lines.append('<?xml version="1.0" encoding="UTF-8"?>')
+        self.comments(0, doc.comments_before)
         self.emit(0, f"<root{_attrs(pairs)}>")
         for inc in doc.includes:
             self.include(inc)
@@ -227,7 +216,7 @@ class _Writer:
             self.schedule(doc.schedule)
 
     def schedule(self, schedule: WeightSchedule) -> None:
-        default = None if is_implicit_default(schedule.default) else schedule.default
+        default = written_default(schedule)
         if not schedule.rules and default is None:
             self.emit(1, "<costbt:WeightSchedule/>")
             return
@@ -260,13 +249,21 @@ def task_fields(task: Task) -> list[tuple[str, str]]:
         "agents": ";".join(task.agents),
         "description": task.description,
     }
-    names = _written(task.field_spans, _TASK_FIELDS)
+    return [(n, values[n]) for n in task_field_names(task)]
+
+
+def task_field_names(task: Task) -> list[str]:
+    """The fields of a task to write, in the source's order (every writer writes these, in this order).
+
+    The required ones are always written; without a source, every field but an empty ``mean_duration``.
+    """
+    names = _written(task.field_spans, TASK_FIELDS)
     for required in ("id", "position", "weight", "duration"):
         if required not in names:
             names.append(required)
     if not task.field_spans and not task.duration_mean:
         names.remove("mean_duration")
-    return [(n, values[n]) for n in names]
+    return names
 
 
 def cost_model_fields(model: CostModel) -> list[tuple[str, str]]:
@@ -277,21 +274,41 @@ def cost_model_fields(model: CostModel) -> list[tuple[str, str]]:
         "ergonomics": model.ergonomics,
         "duration_agent": model.duration_agent,
     }
-    return [(n, values[n]) for n in _written(model.field_spans, _MODEL_FIELDS)]
+    return [(n, values[n]) for n in cost_model_field_names(model)]
+
+
+def cost_model_field_names(model: CostModel) -> list[str]:
+    """The fields of the cost model to write: those the source wrote, in its order, or all of them."""
+    return _written(model.field_spans, COST_MODEL_FIELDS)
+
+
+def written_default(schedule: WeightSchedule) -> WeightRule | None:
+    """The schedule's default rule to write, or None for the one a reader makes when the source has none."""
+    return None if is_implicit_default(schedule.default) else schedule.default
+
+
+def rule_field_names(rule: WeightRule) -> list[str]:
+    """The fields of a rule to write, in the source's order (every writer writes these, in this order).
+
+    When the source wrote no field (or there is no source), the name when it has one and the weights
+    that are set; ``when`` is written exactly when the rule has a condition.
+    """
+    weights = rule.weights.as_dict()
+    names = [n for n, _ in rule.field_spans if n in _RULE_FIELDS]
+    if not names:
+        names = [n for n in _RULE_FIELDS if (rule.name if n == "name" else n == "when" or weights[n] != 0.0)]
+    if rule.when is None and "when" in names:
+        names.remove("when")
+    if rule.when is not None and "when" not in names:
+        names.insert(0, "when")
+    return list(dict.fromkeys(names))
 
 
 def rule_fields(rule: WeightRule) -> list[tuple[str, str]]:
     """The ``<costbt:Rule>``/``<costbt:Default>`` attributes, in the source's order."""
     values = {"name": rule.name, "when": rule.when or ""}
     values.update({k: format_number(v) for k, v in rule.weights.as_dict().items()})
-    names = [n for n, _ in rule.field_spans if n in values]
-    if not names:
-        names = [n for n in _RULE_FIELDS if not (n == "name" and not rule.name)]
-    if rule.when is None and "when" in names:
-        names.remove("when")
-    if rule.when is not None and "when" not in names:
-        names.insert(0, "when")
-    return [(n, values[n]) for n in dict.fromkeys(names)]
+    return [(n, values[n]) for n in rule_field_names(rule)]
 
 
 def is_implicit_default(rule: WeightRule) -> bool:

@@ -23,25 +23,16 @@ from typing import Any
 
 import yaml
 
-from costbt_dsl.frontends.writers.xml_writer import is_implicit_default
+from costbt_dsl.frontends.writers.xml_writer import (
+    cost_model_field_names,
+    rule_field_names,
+    task_field_names,
+    written_default,
+)
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Attribute, Document, Include, Node, NodeModel, TreeDef
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, WeightSchedule
 
 __all__ = ["write_yaml"]
-
-_TASK_FIELDS = (
-    "id",
-    "position",
-    "weight",
-    "duration",
-    "mean_duration",
-    "horizontal",
-    "twist",
-    "lifts_per_minute",
-    "hours_per_day",
-    "agents",
-    "description",
-)
 
 
 #: libyaml's emitter when PyYAML has it (several times faster); the pure-Python one otherwise.
@@ -150,14 +141,10 @@ def _task(task: Task) -> dict[str, Any]:
         "agents": list(task.agents),
         "description": task.description,
     }
-    names = list(dict.fromkeys(n for n, _ in task.field_spans if n in values)) or list(_TASK_FIELDS)
-    for required in ("id", "position", "weight", "duration"):
-        if required not in names:
-            names.append(required)
     out: dict[str, Any] = {}
     if task.comments_before:
         out["comments"] = list(task.comments_before)
-    out.update((n, values[n]) for n in names)
+    out.update((n, values[n]) for n in task_field_names(task))
     return out
 
 
@@ -168,33 +155,28 @@ def _cost_model(model: CostModel) -> dict[str, Any]:
         "ergonomics": model.ergonomics,
         "duration_agent": model.duration_agent,
     }
-    names = list(dict.fromkeys(n for n, _ in model.field_spans if n in values)) or list(values)
-    return {n: values[n] for n in names}
+    return {n: values[n] for n in cost_model_field_names(model)}
 
 
 def _rule(rule: WeightRule) -> dict[str, Any]:
     values: dict[str, Any] = {"name": rule.name, "when": rule.when}
     values.update({k: _number(v) for k, v in rule.weights.as_dict().items()})
-    names = [n for n, _ in rule.field_spans if n in values]
-    if not names:
-        names = [n for n in values if not (n == "name" and not rule.name)]
-    if rule.when is None and "when" in names:
-        names.remove("when")
-    if rule.when is not None and "when" not in names:
-        names.insert(0, "when")
-    return {n: values[n] for n in dict.fromkeys(names)}
+    return {n: values[n] for n in rule_field_names(rule)}
 
 
 def _schedule(schedule: WeightSchedule) -> dict[str, Any]:
     out: dict[str, Any] = {"rules": [_rule(r) for r in schedule.rules]}
-    if not is_implicit_default(schedule.default):
-        out["default"] = _rule(schedule.default)
+    default = written_default(schedule)
+    if default is not None:
+        out["default"] = _rule(default)
     return out
 
 
 def document_data(doc: Document) -> dict[str, Any]:
     """The document as plain YAML data (mappings in the order they are written)."""
     out: dict[str, Any] = {}
+    if doc.comments_before:
+        out["comments"] = list(doc.comments_before)
     if doc.format_version is not None:
         out["BTCPP_format"] = doc.format_version
     if doc.main_tree is not None:

@@ -76,11 +76,14 @@
 
     const present = s.human_present === true;
     if (presenceBusy && $("presence").checked === present) presenceBusy = false;
+    const settable = s.presence_settable !== false;
     if (!presenceBusy) {
       $("presence").checked = present;
-      $("presence-note").textContent = present ? "The robot knows you are in the cell." : "The robot works alone.";
+      $("presence-note").textContent = !settable
+        ? "Presence comes from the robot's sensors."
+        : present ? "The robot knows you are in the cell." : "The robot works alone.";
     }
-    $("presence").disabled = !worker || !!s.over;
+    $("presence").disabled = !worker || !!s.over || !settable;
 
     for (const row of s.tasks) {
       const t = { ...row };

@@ -1,0 +1,248 @@
+"""A ros2 run driven one root tick at a time, whose worker intentions are published: for ``costbt serve``.
+
+::
+
+    session = Ros2Session.open(loaded, RunRequest(RunOptions(period=0.1)), observer=writer)
+    session.publish_claim("worker", "rotor")   # any thread: a HumanIntention CLAIM on the topic
+    while not session.finished:
+        session.step()                         # one root tick on the wall clock
+    session.halt()                             # halt the tree, cancel every goal left running
+    session.close()                            # leave the DDS domain
+
+:class:`Ros2Session` does for one root tick what :class:`~costbt_backends.ros2.backend.Ros2Backend`'s
+run loop does (``on_tick``, due timers, the world snapshot on the root blackboard and for the
+condition leaves, the tick, ``on_root``, ``on_blackboard``), with the same leaves, the same world
+reader and the same waits for the server and the first samples before the first tick; the caller
+paces the ticks (the web server's ticker does).
+
+A claim is not applied to the tree directly: :meth:`Ros2Session.publish_claim` publishes it as a
+``costbt_interfaces/msg/HumanIntention`` (``CLAIM``, reliable) on ``/costbt/human/intention``,
+where the session's own world reader hears it exactly as it hears a claim from any other ROS node
+(and where the robot hears it too). The next tick waits, boundedly, for a published claim to come
+back through the reader, so a claim from the page takes effect at the next tick as on the sim.
+
+The ros2 world says *what* the workers intend, not how a trace shows it, so the session writes the
+changes it sees between two ticks' snapshots as the sim's ``task`` events: a new holder of a task
+is ``phase: claim`` (``agent``: the worker), a claim withdrawn is ``abandon``, a task reported
+finished is ``done`` (``agent``: its last holder, or ``human`` when nobody was seen holding it).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import TYPE_CHECKING, Any
+
+from costbt_backends.ros2 import qos as ros_qos
+from costbt_backends.ros2.backend import Ros2Link, _build, _write_world, join
+from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_INTENTION_TYPE, Intention, WorldSnapshot
+from costbt_dsl.runtime.blackboard import Blackboard
+from costbt_dsl.runtime.node import NodeRuntimeError
+from costbt_dsl.runtime.runner import RunObserver, halt_tree
+from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS
+
+if TYPE_CHECKING:
+    from costbt_backends.ros2.node import Publisher
+    from costbt_dsl.backend import RunRequest
+    from costbt_dsl.loader import Loaded
+
+__all__ = ["CLAIM_ECHO_BOUND", "UNKNOWN_DONER", "Ros2Session", "intention_events"]
+
+#: The longest a tick waits (s) for a claim this session published to come back through its reader.
+CLAIM_ECHO_BOUND = 0.5
+#: The ``agent`` of a ``done`` event for a task nobody was seen holding.
+UNKNOWN_DONER = "human"
+
+
+def intention_events(before: WorldSnapshot, after: WorldSnapshot) -> list[dict[str, str]]:
+    """The ``task`` events (``task``, ``agent``, ``phase``) that take the world from ``before`` to ``after``.
+
+    Claims first (in ``after``'s order), then withdrawn claims, then finished tasks (in the order
+    they were reported). A claim that turned into ``done`` is only ``done``.
+    """
+    events: list[dict[str, str]] = []
+    newly_done = [t for t in after.tasks_done if t not in before.tasks_done]
+    for task, agent in after.task_claims.items():
+        if before.task_claims.get(task) != agent:
+            events.append({"task": task, "agent": agent, "phase": "claim"})
+    for task, agent in before.task_claims.items():
+        if task not in after.task_claims and task not in newly_done:
+            events.append({"task": task, "agent": agent, "phase": "abandon"})
+    for task in newly_done:
+        agent = before.task_claims.get(task) or after.task_claims.get(task) or UNKNOWN_DONER
+        events.append({"task": task, "agent": agent, "phase": "done"})
+    return events
+
+
+class Ros2Session:
+    """A ros2 run, one root tick per :meth:`step` (see the module docstring).
+
+    Use :meth:`open`; the constructor takes the parts already made.
+
+    Args:
+        link: the DDS participant (closed by :meth:`close`), the action client, the world reader
+            and what the leaves share.
+        intentions: the publisher of the worker's claims on ``/costbt/human/intention``.
+        tree: the built tree (ros2 leaves, wall clock).
+        root_bb: the tree's root blackboard.
+        observer: the run observer (a trace writer), or None.
+        tick_mode: ``once`` or ``exactly-once``.
+    """
+
+    def __init__(
+        self,
+        link: Ros2Link,
+        intentions: Publisher,
+        tree: Any,
+        root_bb: Blackboard,
+        observer: RunObserver | None,
+        tick_mode: str = "once",
+    ) -> None:
+        self.node = link.node
+        self.client = link.client
+        self.world = link.world
+        self.services = link.services
+        self.tree = tree
+        self.root_bb = root_bb
+        self.observer = observer
+        self.tick_mode = tick_mode
+        self.ticks = 0
+        self.status = IDLE
+        self.error: NodeRuntimeError | None = None
+        self.intentions = intentions
+        self._lock = threading.Lock()
+        self._awaiting: list[tuple[str, str]] = []  # (task, worker) published, not yet heard back
+        self._seen = WorldSnapshot()
+        self._closed = False
+        if observer is not None:
+            tree.ctx.events = observer.on_event
+
+    @classmethod
+    def open(cls, loaded: Loaded, request: RunRequest, observer: RunObserver | None = None) -> Ros2Session:
+        """Join the domain (the backend's :func:`~costbt_backends.ros2.backend.join`), settle, build the tree.
+
+        ``request.extra`` takes the backend's keys (``action``, ``answer_timeout``, ``halt_bound``,
+        ``discovery_grace``, ``world_timeout``); the server being absent is not an error here (its
+        leaves fail with the reason, as in ``costbt run``). The tick mode is ``request.options``'.
+
+        Raises:
+            DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), or the interfaces or the
+                document cannot be built.
+        """
+        from costbt_backends.ros2.leaves import SERVICE
+
+        link = join(loaded, request, "costbt_serve")
+        try:
+            # made before the waits, so the robot has discovered it by the first claim
+            intentions = link.node.publisher(HUMAN_INTENTION, HUMAN_INTENTION_TYPE, ros_qos.DEFAULT)
+            link.settle(request)
+            root_bb = Blackboard()
+            tree = _build(loaded, link.services, SERVICE, root_bb, observer)
+            return cls(link, intentions, tree, root_bb, observer, request.options.tick_mode)
+        except BaseException:
+            link.node.close()
+            raise
+
+    # -- intentions (any thread) ---------------------------------------------------------------
+    def publish_claim(self, worker: str, task: str) -> None:
+        """Publish ``worker``'s claim of ``task`` on ``/costbt/human/intention`` (reliable)."""
+        from costbt_backends.ros2.action_common import stamp_now
+
+        types = self.node.types
+        message = types.message(
+            HUMAN_INTENTION_TYPE, stamp=stamp_now(types), worker_id=worker, task_id=task, intention=Intention.CLAIM
+        )
+        with self._lock:
+            self._awaiting.append((task, worker))
+        self.intentions.publish(message)
+
+    # -- stepping (the ticking thread) ----------------------------------------------------------
+    @property
+    def finished(self) -> bool:
+        """The root ended (SUCCESS or FAILURE) or a node raised."""
+        return self.error is not None or self.status in (SUCCESS, FAILURE)
+
+    def step(self) -> int:
+        """One root tick; returns the root's status. After an error it does nothing."""
+        if self.error is not None:
+            return self.status
+        tree = self.tree
+        clock = tree.clock
+        obs = self.observer
+        k = self.ticks + 1
+        try:
+            if obs is not None:
+                obs.on_tick(k, clock.now())
+            if clock.timers:
+                clock.fire_due()
+            self._world_now()
+            for hook in tree.pre_tick:
+                hook()
+            status = tree.tick_once() if self.tick_mode == "once" else tree.tick_exactly_once()
+            self.status = status
+            self.ticks = k
+            if obs is not None:
+                obs.on_root(status)
+                obs.on_blackboard(tree)
+        except NodeRuntimeError as exc:
+            self._stop(exc, k)
+        except Exception as exc:  # a leaf raised something else: stop safely all the same
+            self._stop(NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None)), k)
+        return self.status
+
+    def _world_now(self) -> None:
+        """Take the world (after the claims published so far came back), report its changes, write it."""
+        self._await_claims()
+        snapshot = self.world.snapshot()
+        if self.observer is not None:
+            for fields in intention_events(self._seen, snapshot):
+                self.observer.on_event("task", **fields)
+        self._seen = snapshot
+        self.services.world = snapshot
+        _write_world(self.root_bb, snapshot)
+
+    def _await_claims(self) -> None:
+        """Wait up to :data:`CLAIM_ECHO_BOUND` s for the claims published since the last tick to be heard."""
+        with self._lock:
+            awaiting, self._awaiting = self._awaiting, []
+        if not awaiting:
+            return
+        deadline = time.monotonic() + CLAIM_ECHO_BOUND
+        while True:
+            version = self.world.version()
+            snap = self.world.snapshot()
+            if all(snap.task_claims.get(t) == w or t in snap.tasks_done for t, w in awaiting):
+                return
+            left = deadline - time.monotonic()
+            if left <= 0:
+                self.node.warn(f"{HUMAN_INTENTION}: a published claim was not heard back within {CLAIM_ECHO_BOUND} s")
+                return
+            self.world.wait_for_update(version, left)
+
+    def _stop(self, exc: NodeRuntimeError, k: int) -> None:
+        self.error = exc
+        self.ticks = k
+        if self.observer is not None:
+            self.observer.on_error(exc, exc.node)
+        try:
+            self.halt()
+        except Exception:  # a halt failing must not hide the first error
+            for n in self.tree.nodes:
+                n.status = IDLE
+
+    # -- ending ----------------------------------------------------------------------------------
+    def halt(self) -> list[bytes]:
+        """Halt the tree (``halt_tree``: each running goal is canceled), then cancel whatever still runs.
+
+        Returns the ids of goals that neither acknowledged the cancel nor ended within the halt bound.
+        """
+        from costbt_backends.ros2.goal_tracker import cancel_all
+
+        halt_tree(self.tree, self.observer)
+        return cancel_all(self.client, self.services.halt_bound)
+
+    def close(self) -> None:
+        """Leave the DDS domain (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            self.node.close()

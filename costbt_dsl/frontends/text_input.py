@@ -1,0 +1,66 @@
+"""Reading a front end's input as text: the size limit, UTF-8 decoding and the one internal-error line.
+
+The YAML and DSL front ends read their files the same way (at most :data:`MAX_INPUT_BYTES`, UTF-8 with
+an optional byte-order mark) and differ only in the codes they report; every front end reports an
+unexpected exception as one ``INT001`` line instead of a traceback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
+
+__all__ = ["MAX_INPUT_BYTES", "InputCodes", "decode_text", "internal_error", "read_text_file"]
+
+#: Larger inputs are refused before parsing.
+MAX_INPUT_BYTES = 64 * 1024 * 1024
+
+
+@dataclass(frozen=True, slots=True)
+class InputCodes:
+    """The codes a front end reports for input it cannot take as text."""
+
+    not_utf8: str
+    too_large: str
+
+
+def _too_large(path: str, codes: InputCodes) -> list[Diagnostic]:
+    return [error(codes.too_large, "the file is too large to read", SourceSpan(path, 1, 1))]
+
+
+def _decode(data: bytes, path: str, codes: InputCodes) -> tuple[str | None, list[Diagnostic]]:
+    try:
+        return data.decode("utf-8-sig"), []
+    except UnicodeDecodeError as exc:
+        return None, [error(codes.not_utf8, f"the file is not valid UTF-8 (byte {exc.start})", SourceSpan(path, 1, 1))]
+
+
+def decode_text(text: str | bytes, path: str, codes: InputCodes) -> tuple[str | None, list[Diagnostic]]:
+    """``text`` as a string (bytes are read as UTF-8), or None and the problem when it cannot be read."""
+    if isinstance(text, bytes):
+        decoded, problems = _decode(text, path, codes)
+        if decoded is None:
+            return None, problems
+        text = decoded
+    if len(text) > MAX_INPUT_BYTES:
+        return None, _too_large(path, codes)
+    return text, []
+
+
+def read_text_file(path: str, codes: InputCodes) -> tuple[str | None, list[Diagnostic]]:
+    """The content of the file ``path`` as text, or None and the problem (``SRC001`` when it cannot be opened)."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_INPUT_BYTES + 1)
+    except OSError as exc:
+        return None, [error("SRC001", f"cannot read file: {exc.strerror or exc}", SourceSpan(path, 1, 1))]
+    if len(data) > MAX_INPUT_BYTES:
+        return None, _too_large(path, codes)
+    return _decode(data, path, codes)
+
+
+def internal_error(path: str, exc: BaseException) -> Diagnostic:
+    """The one line that reports an unexpected exception while reading ``path`` (``INT001``)."""
+    msg = f"internal error while reading this file ({type(exc).__name__}: {exc}); please report it"
+    return error("INT001", " ".join(msg.split()), SourceSpan(path, 1, 1))
