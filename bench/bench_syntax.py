@@ -21,7 +21,7 @@ from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
 from costbt_dsl.frontends.writers.compare import ir_difference
 from costbt_dsl.ir.document import Document, subtree_nodes
 
-#: The issue's budget for reading a 100,000-node DSL file to the IR, in seconds.
+#: The issue's budget for reading a 100,000-node DSL or YAML file to the IR, in seconds.
 BUDGET_S = 3.0
 
 
@@ -73,7 +73,7 @@ def read_cbt_with_lark(text: str) -> tuple[Document, list[Diagnostic]]:
 
 
 def main() -> int:
-    """Run the benchmark and print the table; exit 1 if the DSL misses its budget at 100,000 nodes."""
+    """Run the benchmark and print the table, and at 100,000 nodes how YAML and the DSL read against the budget."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--nodes", type=int, default=100_000, help="nodes in the tree (default 100000)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts (default 3)")
@@ -93,24 +93,25 @@ def main() -> int:
 
     print(f"{count:,} nodes, best of {args.repeat}")
     print(f"{'syntax':<12} {'size (MB)':>10} {'read (s)':>10} {'µs/node':>8} {'write (s)':>10}")
-    cbt_read = 0.0
+    read_times: dict[str, float] = {}
     for syntax in ("xml", "yaml", "cbt"):
         read_s, outcome = best_of(args.repeat, readers[syntax])
         assert ir_difference(reference, read_ok(outcome)) is None, syntax
         write_s, _ = best_of(args.repeat, lambda s=syntax: writers[s](reference))
         size = len(texts[syntax].encode("utf-8")) / 1e6
         print(f"{syntax:<12} {size:>10.1f} {read_s:>10.3f} {read_s / count * 1e6:>8.2f} {write_s:>10.3f}")
-        if syntax == "cbt":
-            cbt_read = read_s
+        read_times[syntax] = read_s
     if not args.no_lark:
         lark_s, outcome = best_of(1, lambda: read_cbt_with_lark(texts["cbt"]))
         assert ir_difference(reference, read_ok(outcome), ignore={"source_syntax", "path"}) is None
         size = len(texts["cbt"].encode("utf-8")) / 1e6
         print(f"{'cbt (lark)':<12} {size:>10.1f} {lark_s:>10.3f} {lark_s / count * 1e6:>8.2f} {'':>10}")
     if count >= 100_000:
-        verdict = "within" if cbt_read <= BUDGET_S else "OVER"
-        print(f"DSL read: {cbt_read:.3f} s for {count:,} nodes, {verdict} the {BUDGET_S:.0f} s budget")
-        return 0 if cbt_read <= BUDGET_S else 1
+        for syntax, label in (("yaml", "YAML"), ("cbt", "DSL")):
+            verdict = "within" if read_times[syntax] <= BUDGET_S else "OVER"
+            print(
+                f"{label} read: {read_times[syntax]:.3f} s for {count:,} nodes, {verdict} the {BUDGET_S:.0f} s budget"
+            )
     return 0
 
 

@@ -132,7 +132,9 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
                 return None, [syntax_error(exc, text, path)]
             remember_source(path, text, "cbt")
             with loading(real):
-                return build_document(items, text, path, base_dir, diagnostics, _load), diagnostics
+                document = build_document(items, text, path, base_dir, diagnostics, _load)
+            del items  # freed while the collector is paused: its next run need not scan the raw parse
+        return document, diagnostics
     except Abort:
         return None, diagnostics
     except RecursionError:

@@ -72,6 +72,7 @@ written is 0, as in the XML extension elements; an absent ``default`` is the rul
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -82,6 +83,7 @@ from yaml.nodes import Node as YamlNode
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import frozen_constructor, paused_gc
+from costbt_dsl.frontends._yaml_fast import NotInSubset, fast_compose
 from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, include_problem, joined_include_path
 from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.sources import remember_source
@@ -721,14 +723,23 @@ def _resolve(self: object, kind: type, value: object, implicit: tuple[bool, bool
 
 #: libyaml's composer when PyYAML has it (about five times faster); the pure-Python one otherwise.
 _FAST_LOADER: type = type("_FastLoader", (getattr(yaml, "CSafeLoader", _Loader),), {"resolve": _resolve})
+#: The front end's resolver as :func:`~costbt_dsl.frontends._yaml_fast.fast_compose` calls it.
+_FAST_RESOLVE = functools.partial(_resolve, None)
 
 
 def _compose(text: str, path: str, diagnostics: list[Diagnostic], fast: bool = True) -> YamlNode | None:
     """The one document of ``text``, or None with the problem in ``diagnostics``.
 
-    The fast loader resolves aliases silently (the walk then meets a node twice and asks for the slow
-    one, which reports the alias where it is written).
+    The YAML costbt's writer produces is composed by :func:`~costbt_dsl.frontends._yaml_fast.fast_compose`
+    (the same node graph, several times faster); anything outside that subset, invalid YAML included,
+    goes to PyYAML, which reports problems. The fast loader resolves aliases silently (the walk then
+    meets a node twice and asks for the slow one, which reports the alias where it is written).
     """
+    if fast:
+        try:
+            return fast_compose(text, _FAST_RESOLVE)
+        except NotInSubset:
+            pass  # outside the writer's subset, or not valid YAML: PyYAML composes it and reports
     try:
         nodes = list(yaml.compose_all(text, Loader=_FAST_LOADER if fast else _Loader))
     except _AliasFound as exc:
@@ -766,12 +777,17 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
     diagnostics: list[Diagnostic] = []
     reader = _Reader(path, base_dir, diagnostics)
     try:
-        root = _compose(text, path, diagnostics)
-        if root is None:
-            return None, diagnostics
-        remember_source(path, text)
-        with _LOADING.loading(real), paused_gc():
-            return reader.document(root), diagnostics
+        with paused_gc():  # composing makes millions of objects the cyclic GC need not scan
+            root = _compose(text, path, diagnostics)
+            if root is None:
+                return None, diagnostics
+            remember_source(path, text)
+            with _LOADING.loading(real):
+                document = reader.document(root)
+            # Free the composed graph by reference counting while the collector is still paused, so
+            # that its first run afterwards does not scan millions of dead nodes and marks.
+            del root
+        return document, diagnostics
     except _Abort:
         return None, diagnostics
     except _AliasMet:
