@@ -65,8 +65,6 @@ a name that is not a bare word (a tree ID with spaces, say) is written quoted.
 
 from __future__ import annotations
 
-import os
-
 from lark.exceptions import UnexpectedInput
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
@@ -77,7 +75,7 @@ from costbt_dsl.frontends._cbt_lark import parse_raw
 from costbt_dsl.frontends._cbt_raw import Fallback, RawItem
 from costbt_dsl.frontends._construct import paused_gc
 from costbt_dsl.frontends.sources import remember_source
-from costbt_dsl.frontends.text_input import InputCodes, decode_text, internal_error, read_text_file
+from costbt_dsl.frontends.text_input import InputCodes, internal_error, parse_file_with, parse_text_with
 from costbt_dsl.ir.document import Document
 
 __all__ = ["CODES", "parse_cbt_file", "parse_cbt_string", "read_raw"]
@@ -158,10 +156,7 @@ def parse_cbt_string(
     Returns:
         The document (None when nothing usable could be read) and every diagnostic found.
     """
-    decoded, problems = decode_text(text, path, _INPUT_CODES)
-    if decoded is None:
-        return None, problems
-    return _parse(decoded, path, base_dir if base_dir is not None else os.getcwd(), None)
+    return parse_text_with(_parse, _INPUT_CODES, text, path, base_dir)
 
 
 def parse_cbt_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
@@ -173,7 +168,4 @@ def parse_cbt_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
     Returns:
         The document (None when the file could not be read) and every diagnostic found.
     """
-    text, problems = read_text_file(path, _INPUT_CODES)
-    if text is None:
-        return None, problems
-    return _parse(text, path, os.path.dirname(path) or ".", os.path.realpath(path))
+    return parse_file_with(_parse, _INPUT_CODES, path)

@@ -7,11 +7,23 @@ unexpected exception as one ``INT001`` line instead of a traceback.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
+from costbt_dsl.ir.document import Document
 
-__all__ = ["MAX_INPUT_BYTES", "InputCodes", "decode_text", "internal_error", "read_text_file"]
+__all__ = [
+    "MAX_INPUT_BYTES",
+    "InputCodes",
+    "TextParser",
+    "decode_text",
+    "internal_error",
+    "parse_file_with",
+    "parse_text_with",
+    "read_text_file",
+]
 
 #: Larger inputs are refused before parsing.
 MAX_INPUT_BYTES = 64 * 1024 * 1024
@@ -64,3 +76,25 @@ def internal_error(path: str, exc: BaseException) -> Diagnostic:
     """The one line that reports an unexpected exception while reading ``path`` (``INT001``)."""
     msg = f"internal error while reading this file ({type(exc).__name__}: {exc}); please report it"
     return error("INT001", " ".join(msg.split()), SourceSpan(path, 1, 1))
+
+
+#: A front end's reader of decoded text: ``(text, path, base_dir, real path or None)`` → document and diagnostics.
+TextParser = Callable[[str, str, str, "str | None"], tuple[Document | None, list[Diagnostic]]]
+
+
+def parse_text_with(
+    parse: TextParser, codes: InputCodes, text: str | bytes, path: str, base_dir: str | None
+) -> tuple[Document | None, list[Diagnostic]]:
+    """Decode ``text`` and read it with ``parse``; relative includes from ``base_dir`` (default: the cwd)."""
+    decoded, problems = decode_text(text, path, codes)
+    if decoded is None:
+        return None, problems
+    return parse(decoded, path, base_dir if base_dir is not None else os.getcwd(), None)
+
+
+def parse_file_with(parse: TextParser, codes: InputCodes, path: str) -> tuple[Document | None, list[Diagnostic]]:
+    """Read the file ``path`` and parse it with ``parse``; relative includes from the file's folder."""
+    text, problems = read_text_file(path, codes)
+    if text is None:
+        return None, problems
+    return parse(text, path, os.path.dirname(path) or ".", os.path.realpath(path))

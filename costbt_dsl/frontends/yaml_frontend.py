@@ -88,7 +88,7 @@ from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, inc
 from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
-from costbt_dsl.frontends.text_input import InputCodes, decode_text, internal_error, read_text_file
+from costbt_dsl.frontends.text_input import InputCodes, internal_error, parse_file_with, parse_text_with
 from costbt_dsl.frontends.xml_names import is_xml_name
 from costbt_dsl.ir.document import (
     Attribute,
@@ -816,10 +816,7 @@ def parse_yaml_string(
     Returns:
         The document (None when nothing usable could be read) and every diagnostic found.
     """
-    decoded, problems = decode_text(text, path, _INPUT_CODES)
-    if decoded is None:
-        return None, problems
-    return _parse(decoded, path, base_dir if base_dir is not None else os.getcwd(), None)
+    return parse_text_with(_parse, _INPUT_CODES, text, path, base_dir)
 
 
 def parse_yaml_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
@@ -831,7 +828,4 @@ def parse_yaml_file(path: str) -> tuple[Document | None, list[Diagnostic]]:
     Returns:
         The document (None when the file could not be read) and every diagnostic found.
     """
-    text, problems = read_text_file(path, _INPUT_CODES)
-    if text is None:
-        return None, problems
-    return _parse(text, path, os.path.dirname(path) or ".", os.path.realpath(path))
+    return parse_file_with(_parse, _INPUT_CODES, path)

@@ -31,7 +31,7 @@ from costbt_dsl.backend import RunRequest
 from costbt_dsl.gui.events import TraceFanout
 from costbt_dsl.gui.session_protocol import IntentionError, SessionInfo, require_known
 from costbt_dsl.gui.sessions import SessionOptions
-from costbt_dsl.gui.ticker import Ticker
+from costbt_dsl.gui.ticked_session import TickedSession
 from costbt_dsl.runtime.runner import RunOptions
 from costbt_dsl.runtime.trace import TraceWriter
 
@@ -79,7 +79,7 @@ def open_ros2_session(loaded: Loaded, options: SessionOptions, fanout: TraceFano
     return Ros2LiveSession(ros, writer, info)
 
 
-class Ros2LiveSession:
+class Ros2LiveSession(TickedSession):
     """A :class:`~costbt_dsl.gui.session_protocol.LiveSession` over a :class:`Ros2Session`.
 
     Args:
@@ -90,37 +90,11 @@ class Ros2LiveSession:
 
     def __init__(self, ros: Ros2Session, writer: TraceWriter, info: SessionInfo) -> None:
         self.ros = ros
-        self.writer = writer
-        self._info = info
-        self._ticker = Ticker(self.step, info.period, 1.0, name="costbt-ros2")
-        self._stop_lock = threading.Lock()
-        self._stopped = False
-
-    @property
-    def info(self) -> SessionInfo:
-        """Tree, tasks, workers and period."""
-        return self._info
-
-    @property
-    def running(self) -> bool:
-        """True while the ticker thread lives."""
-        return self._ticker.running
-
-    def start(self) -> None:
-        """Start ticking every period on the wall clock."""
-        self._ticker.start()
-
-    def step(self) -> bool:
-        """One root tick; False when the run is over (the root finished or a node raised)."""
-        if self.ros.finished:
-            return False
-        self.ros.step()
-        return not self.ros.finished
+        super().__init__(writer, info, 1.0, "costbt-ros2")
 
     def claim(self, worker: str, task: str) -> None:
         """Publish ``worker``'s claim of ``task`` (the tree sees it at the next tick)."""
-        require_known("worker", worker, self._info.workers)
-        require_known("task", task, self._info.tasks)
+        self.require_claimable(worker, task)
         self.ros.publish_claim(worker, task)
 
     def set_present(self, worker: str, present: bool) -> None:
@@ -128,15 +102,16 @@ class Ros2LiveSession:
         require_known("worker", worker, self._info.workers)
         raise IntentionError(PRESENCE_READ_ONLY)
 
-    def stop(self) -> None:
-        """Stop ticking, halt the tree and cancel its goals (unless a node raised: halted then), write ``end``."""
-        with self._stop_lock:
-            if self._stopped:
-                return
-            self._stopped = True
-        self._ticker.stop()
+    def _run_finished(self) -> bool:
+        return self.ros.finished
+
+    def _run_step(self) -> None:
+        self.ros.step()
+
+    def _finish(self, tick_lock: threading.Lock) -> None:
+        """Halt the tree and cancel its goals (unless a node raised: halted then), write ``end``, leave DDS."""
         try:
-            with self._ticker.lock:
+            with tick_lock:
                 try:
                     if self.ros.error is None:
                         self.ros.halt()

@@ -19,7 +19,7 @@ from costbt_backends.sim.session import SimSession
 from costbt_dsl.gui.events import TraceFanout
 from costbt_dsl.gui.session_protocol import SessionInfo, require_known
 from costbt_dsl.gui.sessions import SessionOptions
-from costbt_dsl.gui.ticker import Ticker
+from costbt_dsl.gui.ticked_session import TickedSession
 from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.runner import halt_tree
 from costbt_dsl.runtime.trace import TraceWriter
@@ -46,7 +46,7 @@ def open_sim_session(loaded: Loaded, options: SessionOptions, fanout: TraceFanou
     return SimLiveSession(sim, writer, tree_name, options.speed)
 
 
-class SimLiveSession:
+class SimLiveSession(TickedSession):
     """A :class:`~costbt_dsl.gui.session_protocol.LiveSession` over a :class:`SimSession`.
 
     Args:
@@ -58,44 +58,18 @@ class SimLiveSession:
 
     def __init__(self, sim: SimSession, writer: TraceWriter, tree_name: str, speed: float) -> None:
         self.sim = sim
-        self.writer = writer
-        period = sim.program.scenario.period
-        self._info = SessionInfo(
+        info = SessionInfo(
             tree=tree_name,
             backend="sim",
             tasks=tuple(sim.cell.objects),
             workers=tuple(sim.cell.worker_ids()),
-            period=period,
+            period=sim.program.scenario.period,
         )
-        self._ticker = Ticker(self.step, period, speed, name="costbt-sim")
-        self._stop_lock = threading.Lock()
-        self._stopped = False
-
-    @property
-    def info(self) -> SessionInfo:
-        """Tree, tasks, workers and period."""
-        return self._info
-
-    @property
-    def running(self) -> bool:
-        """True while the ticker thread lives."""
-        return self._ticker.running
-
-    def start(self) -> None:
-        """Start ticking at the requested pace."""
-        self._ticker.start()
-
-    def step(self) -> bool:
-        """One root tick; False when the run is over (the tree finished, a node raised, the duration)."""
-        if self.sim.finished:
-            return False
-        self.sim.step()
-        return not self.sim.finished
+        super().__init__(writer, info, speed, "costbt-sim")
 
     def claim(self, worker: str, task: str) -> None:
         """Queue ``worker``'s claim of ``task`` (applied at the start of the next tick)."""
-        require_known("worker", worker, self._info.workers)
-        require_known("task", task, self._info.tasks)
+        self.require_claimable(worker, task)
         self.sim.claim(worker, task)
 
     def set_present(self, worker: str, present: bool) -> None:
@@ -103,14 +77,15 @@ class SimLiveSession:
         require_known("worker", worker, self._info.workers)
         self.sim.set_present(worker, bool(present))
 
-    def stop(self) -> None:
-        """Stop ticking, halt the tree (``halt_tree``; already done if a node raised), write ``end``. Idempotent."""
-        with self._stop_lock:
-            if self._stopped:
-                return
-            self._stopped = True
-        self._ticker.stop()
-        with self._ticker.lock:
+    def _run_finished(self) -> bool:
+        return self.sim.finished
+
+    def _run_step(self) -> None:
+        self.sim.step()
+
+    def _finish(self, tick_lock: threading.Lock) -> None:
+        """Halt the tree (``halt_tree``; already done if a node raised), write ``end``."""
+        with tick_lock:
             if self.sim.error is None:
                 halt_tree(self.sim.tree, self.writer)
             self.writer.on_end(self.sim.ticks, self.sim.status)
