@@ -8,13 +8,14 @@ ticker, the session's facts and an idempotent :meth:`stop`.
 from __future__ import annotations
 
 import threading
+from abc import ABC, abstractmethod
 
 from costbt_dsl.gui.session_protocol import SessionInfo, require_known
 from costbt_dsl.gui.ticker import Ticker
 from costbt_dsl.runtime.trace import TraceWriter
 
 
-class TickedSession:
+class TickedSession(ABC):
     """A live session whose root ticks come from a wall-clock ticker thread.
 
     Args:
@@ -67,12 +68,14 @@ class TickedSession:
         self._finish(self._ticker.lock)
 
     # -- what a subclass supplies -----------------------------------------------------------
+    @abstractmethod
     def _run_finished(self) -> bool:
-        raise NotImplementedError
+        """True once the run is over."""
 
+    @abstractmethod
     def _run_step(self) -> None:
-        raise NotImplementedError
+        """One root tick of the run."""
 
+    @abstractmethod
     def _finish(self, tick_lock: threading.Lock) -> None:
         """Halt the run and write ``end``, holding ``tick_lock`` while the tree is touched."""
-        raise NotImplementedError

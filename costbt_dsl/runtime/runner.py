@@ -96,8 +96,6 @@ def run(
     tick = tree.tick_once if mode == "once" else tree.tick_exactly_once
     advance = clock.advance if isinstance(clock, VirtualClock) else None
     period = options.period
-    timers = clock.timers  # the timer heap: fire_due() is only called when something is pending
-    pre_tick = tree.pre_tick
     if observer is not None:
         tree.ctx.events = observer.on_event
     k = 0
@@ -106,21 +104,9 @@ def run(
             k += 1
             if advance is not None and k > 1:
                 advance(period)
-            if observer is not None:
-                observer.on_tick(k, clock.now())
-            if timers:
-                clock.fire_due()
-            if before_tick is not None:
-                before_tick(k)
-            if pre_tick:
-                for hook in pre_tick:
-                    hook()
-            st = tick()
+            st = root_tick(tree, k, tick, observer, before_tick)
             outcome.status = st
             outcome.ticks = k
-            if observer is not None:
-                observer.on_root(st)
-                observer.on_blackboard(tree)
             if after_tick is not None:
                 after_tick(k)
             if until_done and (st == SUCCESS or st == FAILURE):
@@ -137,6 +123,57 @@ def run(
     return outcome
 
 
+def root_tick(
+    tree: Tree,
+    k: int,
+    tick: Callable[[], int],
+    observer: RunObserver | None = None,
+    before_tick: Hook | None = None,
+) -> int:
+    """Root tick call ``k``: report it, fire due timers, ``before_tick(k)``, the pre-tick hooks (the cost
+    model), ``tick()``, then report the root's status and the blackboard. Returns the status.
+
+    The one definition of a root tick call, for :func:`run` and for backends that step a tree
+    themselves (the sim and ros2 sessions). Raises what a node raises (see :func:`stop_after_error`).
+    """
+    clock = tree.clock
+    if observer is not None:
+        observer.on_tick(k, clock.now())
+    if clock.timers:  # the timer heap: fire_due() is only called when something is pending
+        clock.fire_due()
+    if before_tick is not None:
+        before_tick(k)
+    for hook in tree.pre_tick:
+        hook()
+    st = tick()
+    if observer is not None:
+        observer.on_root(st)
+        observer.on_blackboard(tree)
+    return st
+
+
+def stop_after_error(
+    tree: Tree,
+    observer: RunObserver | None,
+    exc: NodeRuntimeError,
+    halt: Callable[[], object] | None = None,
+) -> None:
+    """Report ``exc`` and halt every running node (``halt()``, default :func:`halt_tree`).
+
+    A halt that fails itself must not hide the first error: the nodes are then set IDLE.
+    """
+    if observer is not None:
+        observer.on_error(exc, exc.node)
+    try:
+        if halt is not None:
+            halt()
+        else:
+            halt_tree(tree, observer)
+    except Exception:  # a halt callback failing must not hide the first error
+        for n in tree.nodes:
+            n.status = IDLE
+
+
 def _stop_on_error(
     tree: Tree,
     observer: RunObserver | None,
@@ -148,10 +185,4 @@ def _stop_on_error(
     outcome.error = exc
     outcome.error_node = node
     outcome.ticks = k
-    if observer is not None:
-        observer.on_error(exc, node)
-    try:
-        halt_tree(tree, observer)
-    except Exception:  # a halt callback failing must not hide the first error
-        for n in tree.nodes:
-            n.status = IDLE
+    stop_after_error(tree, observer, exc)

@@ -34,10 +34,8 @@ LOOPBACK_URI = (
 _DOMAINS = itertools.cycle(range(100 + os.getpid() % 50, 233))
 
 _MISSING = [name for name in ("cyclonedds", "rosbags") if importlib.util.find_spec(name) is None]
-if _MISSING:
-    if os.environ.get("CI") == "true":
-        raise RuntimeError(f"the ros2 tests need {', '.join(_MISSING)}: install costbt with the [ros2] extra")
-    pytest.skip(f"{', '.join(_MISSING)} not installed (the [ros2] extra)", allow_module_level=True)
+if _MISSING:  # `make test` installs the extra: without it the set-up is broken, which is a failure, not a skip
+    raise RuntimeError(f"the ros2 tests need {', '.join(_MISSING)}: install costbt with the [ros2] extra (make test)")
 
 from costbt_backends.ros2.interfaces import RosTypes, load_types  # noqa: E402
 from costbt_backends.ros2.node import Ros2Node  # noqa: E402

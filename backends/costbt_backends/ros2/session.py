@@ -38,7 +38,7 @@ from costbt_backends.ros2.backend import Ros2Link, _build, _write_world, join
 from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_INTENTION_TYPE, Intention, WorldSnapshot
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.node import NodeRuntimeError
-from costbt_dsl.runtime.runner import RunObserver, halt_tree
+from costbt_dsl.runtime.runner import RunObserver, halt_tree, root_tick, stop_after_error
 from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS
 
 if TYPE_CHECKING:
@@ -167,30 +167,17 @@ class Ros2Session:
         if self.error is not None:
             return self.status
         tree = self.tree
-        clock = tree.clock
-        obs = self.observer
         k = self.ticks + 1
         try:
-            if obs is not None:
-                obs.on_tick(k, clock.now())
-            if clock.timers:
-                clock.fire_due()
-            self._world_now()
-            for hook in tree.pre_tick:
-                hook()
-            status = tree.tick_once() if self.tick_mode == "once" else tree.tick_exactly_once()
-            self.status = status
+            self.status = root_tick(tree, k, lambda: tree.tick(self.tick_mode), self.observer, self._world_now)
             self.ticks = k
-            if obs is not None:
-                obs.on_root(status)
-                obs.on_blackboard(tree)
         except NodeRuntimeError as exc:
             self._stop(exc, k)
         except Exception as exc:  # a leaf raised something else: stop safely all the same
             self._stop(NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None)), k)
         return self.status
 
-    def _world_now(self) -> None:
+    def _world_now(self, _k: int = 0) -> None:
         """Take the world (after the claims published so far came back), report its changes, write it."""
         self._await_claims()
         snapshot = self.world.snapshot()
@@ -222,13 +209,7 @@ class Ros2Session:
     def _stop(self, exc: NodeRuntimeError, k: int) -> None:
         self.error = exc
         self.ticks = k
-        if self.observer is not None:
-            self.observer.on_error(exc, exc.node)
-        try:
-            self.halt()
-        except Exception:  # a halt failing must not hide the first error
-            for n in self.tree.nodes:
-                n.status = IDLE
+        stop_after_error(self.tree, self.observer, exc, self.halt)
 
     # -- ending ----------------------------------------------------------------------------------
     def halt(self) -> list[bytes]:

@@ -31,7 +31,7 @@ from costbt_backends.sim.scenario import Scenario, load_scenario
 from costbt_dsl.diagnostics import DiagnosticError
 from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.node import NodeRuntimeError, Observer
-from costbt_dsl.runtime.runner import RunObserver, halt_tree
+from costbt_dsl.runtime.runner import RunObserver, root_tick, stop_after_error
 from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS, status_name
 
 Pacing = Literal["virtual", "wall"]
@@ -176,32 +176,24 @@ class SimSession:
             return self.status
         tree = self.tree
         clock = tree.clock
-        obs = self.observer
         k = self.ticks + 1
         if k > 1 and isinstance(clock, VirtualClock):
             clock.advance(self.program.scenario.period)
         self._pace(clock.now())
         try:
-            if obs is not None:
-                obs.on_tick(k, clock.now())
-            if clock.timers:
-                clock.fire_due()
-            self._apply_pending()
-            self.program.sync()
-            for hook in tree.pre_tick:
-                hook()
-            st = tree.tick(self.tick_mode)
-            self.status = st
+            self.status = root_tick(tree, k, lambda: tree.tick(self.tick_mode), self.observer, self._before_tick)
             self.ticks = k
-            if obs is not None:
-                obs.on_root(st)
-                obs.on_blackboard(tree)
         except NodeRuntimeError as exc:
             self._stop(exc, k)
         except Exception as exc:  # a leaf or a hook raised something else: stop safely all the same
             self._stop(NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None)), k)
         self._snapshot = self._make_snapshot()
         return self.status
+
+    def _before_tick(self, _k: int) -> None:
+        """The intentions queued since the last tick, then the cell moved to the clock's time."""
+        self._apply_pending()
+        self.program.sync()
 
     def run(self, max_ticks: int | None = None) -> int:
         """Step until :attr:`finished` (or ``max_ticks`` more ticks); returns the last status."""
@@ -234,13 +226,7 @@ class SimSession:
     def _stop(self, exc: NodeRuntimeError, k: int) -> None:
         self.error = exc
         self.ticks = k
-        if self.observer is not None:
-            self.observer.on_error(exc, exc.node)
-        try:
-            halt_tree(self.tree, self.observer)
-        except Exception:  # a halt failing must not hide the first error
-            for n in self.tree.nodes:
-                n.status = IDLE
+        stop_after_error(self.tree, self.observer, exc)
 
     # -- reading ----------------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
