@@ -48,6 +48,7 @@ def load(
     allow_unknown: bool = False,
     known_leaves: Collection[str] | None = None,
     warn_unknown: bool | None = None,
+    catalogue: Catalogue | None = None,
 ) -> Loaded:
     """Read ``path`` (any supported syntax, includes followed, or a ``.graph.json``) and validate it.
 
@@ -63,6 +64,8 @@ def load(
         warn_unknown: with ``known_leaves``, whether the *other* unknown IDs are accepted with a warning
             (True) or stay errors (False); default: ``allow_unknown``. ``costbt run`` passes
             ``allow_unknown=True`` when a script names leaves and ``warn_unknown=--allow-unknown``.
+        catalogue: the node types to check against (default: the built-ins); a
+            :class:`~costbt_dsl.Factory` passes the built-ins plus the types registered in Python.
 
     Returns:
         A :class:`Loaded`; it never raises for a user's mistake.
@@ -71,13 +74,13 @@ def load(
         from costbt_dsl.compile.graph_load import load_graph
 
         with paused_gc():
-            return load_graph(path, allow_unknown, known_leaves, warn_unknown)
+            return load_graph(path, allow_unknown, known_leaves, warn_unknown, catalogue)
     with paused_gc():
         document, diagnostics = load_document(path)
         if document is None:
             ordered = sorted(dict.fromkeys(diagnostics), key=sort_key)
-            return Loaded(None, Catalogue.builtin(), None, ordered, not has_errors(ordered))
-        return load_checked(document, diagnostics, allow_unknown, known_leaves, warn_unknown)
+            return Loaded(None, catalogue or Catalogue.builtin(), None, ordered, not has_errors(ordered))
+        return load_checked(document, diagnostics, allow_unknown, known_leaves, warn_unknown, catalogue)
 
 
 def load_checked(
@@ -86,9 +89,10 @@ def load_checked(
     allow_unknown: bool = False,
     known_leaves: Collection[str] | None = None,
     warn_unknown: bool | None = None,
+    catalogue: Catalogue | None = None,
 ) -> Loaded:
     """Validate a document read already (``diagnostics``: what reading it reported); see :func:`load`."""
-    builtin = Catalogue.builtin()
+    builtin = catalogue if catalogue is not None else Catalogue.builtin()
     accept_others = allow_unknown and (warn_unknown if warn_unknown is not None else True)
     named = frozenset(known_leaves or ())
     validation = check_document(document, builtin, accept_others, known_leaves=named)

@@ -8,7 +8,7 @@ objects with :func:`leaf_service` and their required ports with :func:`required_
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from typing import TYPE_CHECKING, TypeVar
 
 from costbt_dsl.compile.lower import LeafClasses, LeafFactory, LoweringError, class_leaf_factory
@@ -32,8 +32,13 @@ def build_program(
     clock: Clock | None = None,
     blackboard: Blackboard | None = None,
     observers: Iterable[Observer] = (),
+    classes: Mapping[str, type[RuntimeNode]] | None = None,
+    leaf_first: Collection[str] = (),
 ) -> Tree:
     """Build the main tree of a loaded, valid document.
+
+    ``classes`` (node ID → class; default: the built-ins) and ``leaf_first`` are the lowering's
+    (:class:`~costbt_dsl.compile.lower.Lowering`); :meth:`costbt_dsl.Factory.build` passes its registrations.
 
     Raises:
         DiagnosticError: the document has errors, no main tree, or cannot be built (code ``BLD001``).
@@ -54,6 +59,8 @@ def build_program(
             blackboard=blackboard,
             observers=observers,
             subtree_models=models,
+            classes=classes,
+            leaf_first=leaf_first,
         )
     except LoweringError as exc:
         span = exc.span or doc.span

@@ -400,6 +400,7 @@ def load_graph(
     allow_unknown: bool = False,
     known_leaves: Collection[str] | None = None,
     warn_unknown: bool | None = None,
+    catalogue: Catalogue | None = None,
 ) -> Loaded:
     """Read a graph file written by ``costbt compile`` and check it as :func:`costbt_dsl.loader.load` does.
 
@@ -408,6 +409,7 @@ def load_graph(
         allow_unknown: as for :func:`costbt_dsl.loader.load`.
         known_leaves: as for :func:`costbt_dsl.loader.load`.
         warn_unknown: as for :func:`costbt_dsl.loader.load`.
+        catalogue: as for :func:`costbt_dsl.loader.load`.
 
     Returns:
         A :class:`~costbt_dsl.loader.Loaded` for the embedded document (whose spans point at the source
@@ -416,7 +418,7 @@ def load_graph(
     """
     from costbt_dsl.loader import Loaded, load_checked
 
-    builtin = Catalogue.builtin()
+    builtin = catalogue if catalogue is not None else Catalogue.builtin()
 
     def refused(diag: Diagnostic) -> Loaded:
         return Loaded(None, builtin, None, [diag], False)
@@ -433,7 +435,7 @@ def load_graph(
         return refused(error("GRAPH002", f"not JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno)))
     except GraphFormatError as bad:
         return refused(error(bad.code, bad.message, _span(path, text, bad.pointer)))
-    loaded = load_checked(document, [], allow_unknown, known_leaves, warn_unknown)
+    loaded = load_checked(document, [], allow_unknown, known_leaves, warn_unknown, builtin)
     if not loaded.ok or loaded.main_tree is None:
         return loaded
     stated = data["graph"]["main_tree"]

@@ -10,7 +10,7 @@ remapping of their element (reference §A.6, §A.7). Built-in node classes come 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -127,6 +127,8 @@ class Lowering:
         ctx: the tree context shared by all nodes.
         compile_script: compiles a script source.
         subtree_models: ``<TreeNodesModel>`` SubTree entries by tree ID (port defaults).
+        leaf_first: instance names or IDs of leaves that ``leaf_factory`` builds even when a class is
+            registered for their ID (a dry-run script's leaves stand in for a user's nodes).
     """
 
     def __init__(
@@ -138,6 +140,7 @@ class Lowering:
         ctx: TreeContext,
         compile_script: ScriptCompiler,
         subtree_models: Mapping[str, NodeModel] | None = None,
+        leaf_first: Collection[str] = (),
     ) -> None:
         self.trees = trees
         self.catalogue = catalogue
@@ -150,6 +153,7 @@ class Lowering:
         # Looked up once per node: plain dicts (a Catalogue is a Mapping, whose get() is slower).
         self._specs: dict[str, NodeSpec] = dict(catalogue.items())
         self._classes: dict[str, type[RuntimeNode]] = dict(classes.items())
+        self._leaf_first = frozenset(leaf_first)
 
     def build(self, tree_id: str) -> LoweringResult:
         """Build the tree ``tree_id`` on the context's root blackboard."""
@@ -182,6 +186,9 @@ class Lowering:
         else:
             ports = self._ports(node, spec, bb) if node.attributes or spec.ports else {}
             cls = self._classes.get(spec.id)
+            if cls is not None and self._leaf_first and spec.origin == "custom" and not node.children:
+                if name in self._leaf_first or spec.id in self._leaf_first:
+                    cls = None
             if cls is not None:
                 children = [self._node(c, bb, prefix, stack) for c in node.children] if node.children else []
                 try:
@@ -193,7 +200,11 @@ class Lowering:
                     raise LoweringError(f"'{spec.id}' has no implementation that takes children", node.span)
                 made = self.leaf_factory(spec, self.ctx, name, path, bb, ports, node.span)
                 if made is None:
-                    raise LoweringError(f"the backend has no implementation for node type '{spec.id}'", node.span)
+                    raise LoweringError(
+                        f"no implementation for node type '{spec.id}': register one in Python (Factory.register), "
+                        "load a node package (--nodes), or run on a backend that provides it",
+                        node.span,
+                    )
                 rt = made
         rt.uid = uid
         rt.span = node.span
@@ -294,13 +305,18 @@ def lower(
     compile_script: ScriptCompiler,
     subtree_models: Mapping[str, NodeModel] | None = None,
     classes: Mapping[str, type[RuntimeNode]] | None = None,
+    leaf_first: Collection[str] = (),
 ) -> LoweringResult:
-    """Build the runtime nodes of ``main_tree`` (see :class:`Lowering`)."""
+    """Build the runtime nodes of ``main_tree`` (see :class:`Lowering`).
+
+    ``classes`` defaults to the built-in nodes' classes; a factory passes those plus its registrations.
+    """
     if classes is None:
         from costbt_dsl.runtime.registry import builtin_node_classes
 
         classes = builtin_node_classes()
-    return Lowering(trees, catalogue, classes, leaf_factory, ctx, compile_script, subtree_models).build(main_tree)
+    lowering = Lowering(trees, catalogue, classes, leaf_factory, ctx, compile_script, subtree_models, leaf_first)
+    return lowering.build(main_tree)
 
 
 __all__ = [

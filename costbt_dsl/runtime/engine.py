@@ -7,7 +7,7 @@ while a node emitted a wake-up during a RUNNING tick); ``halt_tree`` is ``haltTr
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Collection, Iterable, Mapping
 
 from costbt_dsl.ir.catalogue import Catalogue
 from costbt_dsl.ir.document import NodeModel, TreeDef
@@ -106,6 +106,8 @@ def build_tree(
     observers: Iterable[Observer] = (),
     subtree_models: Mapping[str, NodeModel] | None = None,
     enums: Mapping[str, int] | None = None,
+    classes: Mapping[str, type[RuntimeNode]] | None = None,
+    leaf_first: Collection[str] = (),
 ) -> Tree:
     """Lower ``main_tree`` into a :class:`Tree`, instrument it for ``observers``, prepare it.
 
@@ -124,7 +126,7 @@ def build_tree(
     factory: LeafFactory = leaf_factory  # type: ignore[assignment]
     ctx.services["compile_script"] = compile_
     ctx.services["enums"] = dict(enums or {})
-    result = lower(trees, main_tree, catalogue, factory, ctx, compile_, subtree_models)
+    result = lower(trees, main_tree, catalogue, factory, ctx, compile_, subtree_models, classes, leaf_first)
     obs = list(observers)
     if obs:
         observer = obs[0] if len(obs) == 1 else _Fanout(obs)

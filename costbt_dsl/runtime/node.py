@@ -22,8 +22,8 @@ Statuses are the ints of :mod:`costbt_dsl.runtime.status`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+from collections.abc import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, cast
 
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.runtime.blackboard import EMPTY, Blackboard, Entry
@@ -39,12 +39,15 @@ class NodeRuntimeError(Exception):
     """A node failed at run time (a script error, a missing port value, a wrong child count …).
 
     ``node`` is the node that raised, when known; the engine fills it in for leaf exceptions.
+    ``source`` is where in the user's own Python code it happened (the line that raised, or the
+    registration of a node that returned a wrong value), for nodes written with the public API.
     """
 
-    def __init__(self, message: str, node: RuntimeNode | None = None) -> None:
+    def __init__(self, message: str, node: RuntimeNode | None = None, source: SourceSpan | None = None) -> None:
         super().__init__(message)
         self.message = message
         self.node = node
+        self.source = source
 
 
 class CompiledScript(Protocol):
@@ -102,7 +105,7 @@ class TreeContext:
     the root at once while it is set after a RUNNING result.
     """
 
-    __slots__ = ("clock", "woken", "root_blackboard", "services", "events")
+    __slots__ = ("clock", "woken", "root_blackboard", "services", "events", "async_driver")
 
     def __init__(self, clock: Clock, root_blackboard: Blackboard) -> None:
         self.clock = clock
@@ -111,6 +114,9 @@ class TreeContext:
         self.services: dict[str, Any] = {}
         #: Where nodes report run events other than ticks (``plan``, ``task``); None: nobody listens.
         self.events: EventSink | None = None
+        #: Runs the tree's asyncio actions (:class:`costbt_dsl.api.asyncio_driver.AsyncDriver`); None
+        #: until the first async action is built, so trees without one pay nothing.
+        self.async_driver: Any = None
 
     def emit_wakeup(self) -> None:
         """Ask the engine to tick the root again at once (``once`` tick mode)."""
@@ -213,6 +219,7 @@ class RuntimeNode:
         ports: compiled ports by name.
         children: child nodes in order.
         span: where the node is written.
+        params: keyword arguments for :meth:`setup` (a registration's parameters).
     """
 
     kind: ClassVar[str] = "action"
@@ -229,6 +236,7 @@ class RuntimeNode:
         ports: dict[str, Port] | None = None,
         children: Sequence[RuntimeNode] = (),
         span: SourceSpan | None = None,
+        params: Mapping[str, Any] | None = None,
     ) -> None:
         self.ctx = ctx
         self.name = name
@@ -243,7 +251,10 @@ class RuntimeNode:
         self.status = IDLE
         self.halted_script: CompiledScript | None = None
         self.uid = 0
-        self.setup()
+        if params:  # only public-API nodes take parameters (their setup(**params), see costbt_dsl.api)
+            cast(Any, self).setup(**params)
+        else:
+            self.setup()
 
     def setup(self) -> None:
         """Set up node-specific state; called once at the end of ``__init__``.

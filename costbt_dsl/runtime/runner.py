@@ -130,8 +130,8 @@ def root_tick(
     observer: RunObserver | None = None,
     before_tick: Hook | None = None,
 ) -> int:
-    """Root tick call ``k``: report it, fire due timers, ``before_tick(k)``, the pre-tick hooks (the cost
-    model), ``tick()``, then report the root's status and the blackboard. Returns the status.
+    """Root tick call ``k``: report it, let async actions run, fire due timers, ``before_tick(k)``, the
+    pre-tick hooks (the cost model), ``tick()``, then report the root's status and the blackboard. Returns the status.
 
     The one definition of a root tick call, for :func:`run` and for backends that step a tree
     themselves (the sim and ros2 sessions). Raises what a node raises (see :func:`stop_after_error`).
@@ -139,6 +139,9 @@ def root_tick(
     clock = tree.clock
     if observer is not None:
         observer.on_tick(k, clock.now())
+    driver = tree.ctx.async_driver
+    if driver is not None:  # the tree's asyncio actions run what is ready (costbt_dsl.api.asyncio_driver)
+        driver.pump()
     if clock.timers:  # the timer heap: fire_due() is only called when something is pending
         clock.fire_due()
     if before_tick is not None:
