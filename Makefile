@@ -56,6 +56,7 @@ test: lint typecheck unit
 
 bench: $(STAMP)
 	$(PY) bench/run_bench.py
+	$(PY) bench/bench_nodes.py
 	$(PY) bench/bench_cost.py
 	$(PY) bench/bench_syntax.py
 	$(PY) bench/bench_sim.py

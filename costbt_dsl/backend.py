@@ -10,11 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from importlib.metadata import EntryPoint, entry_points
-from typing import IO, TYPE_CHECKING, Protocol, runtime_checkable
+from typing import IO, TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome
 
 if TYPE_CHECKING:
+    from costbt_dsl.api.factory import Factory
     from costbt_dsl.loader import Loaded
 
 ENTRY_POINT_GROUP = "costbt_dsl.backends"
@@ -26,6 +27,8 @@ class RunRequest:
 
     ``options.ticks`` / ``options.tick_mode`` may be overridden by a backend's own script or scenario
     file, as SPEC.md §8 allows; flags given on the command line (``ticks_given`` …) win.
+    ``factory`` holds the node types of the run (the user's registrations and node packages, with
+    the backend's own leaves winning, see :func:`backend_factory`); None: the backend's own only.
     """
 
     options: RunOptions
@@ -38,6 +41,7 @@ class RunRequest:
     ticks_given: bool = False
     tick_mode_given: bool = False
     extra: dict[str, object] = field(default_factory=dict)
+    factory: Any = None
 
 
 @runtime_checkable
@@ -61,6 +65,24 @@ class Backend(Protocol):
     def leaf_names(self, request: RunRequest) -> set[str]:
         """Leaf names or IDs the backend implements without a node model (dry-run: the scripted ones)."""
         ...
+
+
+def backend_factory(backend: Backend, factory: Factory | None = None) -> Factory:
+    """``factory`` (default: a new one) with the backend's own node types added; they win over the user's.
+
+    A backend lists its node types through an optional ``node_types()`` method (classes written
+    with the public API); an ID the user's factory also implements gets a ``NODE004`` warning in the
+    result's ``diagnostics``, and ``costbt nodes --backend NAME`` shows which implementation is used.
+    """
+    from costbt_dsl.api.factory import Factory
+    from costbt_dsl.api.registration import registration_for
+
+    base = factory if factory is not None else Factory()
+    method = getattr(backend, "node_types", None)
+    if not callable(method):
+        return base
+    origin = f"{backend.name} backend"
+    return base.with_backend(backend.name, [registration_for(cls, origin=origin) for cls in method()])
 
 
 def effective_tick_mode(backend: Backend, request: RunRequest) -> str:

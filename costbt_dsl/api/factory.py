@@ -25,7 +25,7 @@ from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import replace
 from typing import IO, TYPE_CHECKING, Any, TypeVar, overload
 
-from costbt_dsl.api.registration import Registration, registration_for
+from costbt_dsl.api.registration import Registration, caller_span, registration_for
 from costbt_dsl.api.tree import Tree, node_observers, run_fanout
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error, sort_key, warning
 from costbt_dsl.ir.catalogue import Catalogue, PortSpec
@@ -96,13 +96,13 @@ class Factory:
         )
         builtin = Catalogue.builtin()
         if reg.id in builtin:
-            where = reg.source or SourceSpan("<python>", 1, 1)
+            where = reg.source or caller_span()
             raise DiagnosticError(
                 [error("NODE002", f"'{reg.id}' is a built-in node type and cannot be replaced", where)]
             )
         old = self._registrations.get(reg.id)
         if old is not None and not replace:
-            where = reg.source or SourceSpan("<python>", 1, 1)
+            where = reg.source or caller_span()
             first = f" (first by {old.origin}" + (f" at {old.source}" if old.source else "") + ")"
             raise DiagnosticError([error("NODE002", f"'{reg.id}' is registered already{first}", where)])
         self._registrations[reg.id] = reg

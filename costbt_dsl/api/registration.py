@@ -10,6 +10,8 @@ then builds every node the same way, and a tick calls the user's code with no lo
 from __future__ import annotations
 
 import inspect
+import os
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -79,8 +81,20 @@ def source_of(target: object) -> SourceSpan | None:
     return SourceSpan(path, max(line, 1), 1) if path else None
 
 
+def caller_span() -> SourceSpan:
+    """The innermost calling line outside costbt's own package (where a user called ``register``)."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
+    frame = sys._getframe(1)
+    while frame is not None:
+        name = frame.f_code.co_filename
+        if not os.path.abspath(name).startswith(here) and not name.startswith("<frozen"):
+            return SourceSpan(name, frame.f_lineno, 1)
+        frame = frame.f_back  # type: ignore[assignment]
+    return SourceSpan("<python>", 1, 1)
+
+
 def _fail(code: str, message: str, where: SourceSpan | None) -> DiagnosticError:
-    return DiagnosticError([error(code, message, where or SourceSpan("<python>", 1, 1))])
+    return DiagnosticError([error(code, message, where or caller_span())])
 
 
 def _kind_of(cls: type) -> str | None:

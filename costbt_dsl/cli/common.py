@@ -24,6 +24,7 @@ from costbt_dsl.diagnostics import (
 )
 
 if TYPE_CHECKING:
+    from costbt_dsl.api.factory import Factory
     from costbt_dsl.backend import Backend
     from costbt_dsl.ir.document import Document
     from costbt_dsl.loader import Loaded
@@ -40,6 +41,19 @@ T = TypeVar("T")
 AllowUnknownOption = Annotated[
     bool, typer.Option("--allow-unknown", help="Accept node IDs without a model (a warning each).")
 ]
+#: The ``--nodes`` option of every command that reads node types: node packages to load.
+NodesOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--nodes",
+        help="Load a node package: a module (pkg.nodes) or a .py file defining register(factory). Repeatable; "
+        "installed packages (entry point group costbt_dsl.nodes) load automatically.",
+        metavar="PKG_OR_FILE",
+    ),
+]
+#: Set this environment variable to 0 to stop commands loading installed node packages.
+AUTOLOAD_ENV = "COSTBT_AUTOLOAD_NODES"
+
 #: The ``-o``/``--output`` option of commands that print one text or write it to a file.
 OutputFileOption = Annotated[
     str | None, typer.Option("-o", "--output", help="Write here instead of to stdout.", metavar="OUT")
@@ -105,14 +119,43 @@ def load_backend(name: str) -> Backend:
     return backend
 
 
+def make_factory(nodes: Collection[str] | None, fmt: OutputFormat = OutputFormat.text) -> Factory:
+    """A factory with the installed node packages and those of ``--nodes``; a failing one is exit 1.
+
+    Every failing package is reported (one ``NODE001`` line each), not just the first.
+    """
+    from costbt_dsl.api.factory import Factory
+
+    factory = Factory()
+    problems: list[Diagnostic] = []
+    if os.environ.get(AUTOLOAD_ENV, "1") != "0":
+        try:
+            factory.load_installed()
+        except DiagnosticError as exc:
+            problems.extend(exc.diagnostics)
+    for source in nodes or ():
+        try:
+            factory.load_nodes(source)
+        except DiagnosticError as exc:
+            problems.extend(exc.diagnostics)
+    if problems:
+        fail(problems, fmt)
+    return factory
+
+
 def load_for_run(
-    file: str, known_leaves: Collection[str], allow_unknown: bool, fmt: OutputFormat
+    file: str,
+    known_leaves: Collection[str],
+    allow_unknown: bool,
+    fmt: OutputFormat,
+    factory: Factory | None = None,
 ) -> tuple[Loaded, list[Diagnostic]]:
     """Load ``file`` for a backend whose scripted or simulated leaves are ``known_leaves``.
 
     Node IDs without a model are accepted when the backend names leaves or ``--allow-unknown`` is
-    given (a warning each only with the option). Errors are printed and exit 1; the other
-    diagnostics come back sorted by place, for the caller to print.
+    given (a warning each only with the option). Node types are ``factory``'s (default: the
+    built-ins). Errors are printed and exit 1; the other diagnostics (the factory's own warnings
+    among them) come back sorted by place, for the caller to print.
     """
     from costbt_dsl.loader import load
 
@@ -121,8 +164,10 @@ def load_for_run(
         allow_unknown=bool(known_leaves) or allow_unknown,
         known_leaves=known_leaves,
         warn_unknown=allow_unknown,
+        catalogue=factory.catalogue if factory is not None else None,
     )
-    diags = sorted(loaded.diagnostics, key=sort_key)
+    extra = factory.diagnostics if factory is not None else []
+    diags = sorted([*extra, *loaded.diagnostics], key=sort_key)
     if has_errors(diags):
         fail(diags, fmt)
     return loaded, diags

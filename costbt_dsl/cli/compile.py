@@ -14,7 +14,15 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, AllowUnknownOption, guarded, print_diagnostics, usage_error
+from costbt_dsl.cli.common import (
+    EXIT_INVALID,
+    AllowUnknownOption,
+    NodesOption,
+    guarded,
+    make_factory,
+    print_diagnostics,
+    usage_error,
+)
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -36,16 +44,19 @@ EMITS: dict[str, str] = {
 }
 
 
-def load_tree_graph(path: str, allow_unknown: bool = False) -> tuple[Loaded, nx.DiGraph]:
-    """Load and validate ``path`` and build its tree graph; on errors print them and exit 1.
+def load_tree_graph(
+    path: str, allow_unknown: bool = False, nodes: list[str] | None = None
+) -> tuple[Loaded, nx.DiGraph]:
+    """Load and validate ``path`` (node types: the built-ins, installed packages and ``nodes``) and build
+    its tree graph; on errors print them and exit 1.
 
     Warnings are printed to stderr and do not stop the command.
     """
     from costbt_dsl.compile.graph import graph_from_loaded
-    from costbt_dsl.loader import load
 
-    loaded = load(path, allow_unknown=allow_unknown)
-    print_diagnostics(loaded.diagnostics)
+    factory = make_factory(nodes)
+    loaded = factory.load(path, allow_unknown=allow_unknown)
+    print_diagnostics([*factory.diagnostics, *loaded.diagnostics])
     if not loaded.ok or loaded.document is None or loaded.main_tree is None:
         if loaded.ok:  # nothing to draw: no error was reported, so say why
             sys.stderr.write(f"{path}: error: no main tree to compile\n")
@@ -90,6 +101,7 @@ def compile_cmd(
         str, typer.Option("--emit", help="Comma-separated outputs: " + ",".join(EMITS) + ".", metavar="LIST")
     ] = "graph",
     allow_unknown: AllowUnknownOption = False,
+    nodes: NodesOption = None,
 ) -> None:
     """Compile a document into its executable tree graph (NAME.graph.json) and, on request, more.
 
@@ -112,7 +124,7 @@ def compile_cmd(
     from costbt_dsl.schema.xsd_costbt import COSTBT_XSD_FILE, costbt_xsd
 
     wanted = parse_emit(emit)
-    loaded, graph = load_tree_graph(file, allow_unknown)
+    loaded, graph = load_tree_graph(file, allow_unknown, nodes)
     document = loaded.document
     assert document is not None  # load_tree_graph exits otherwise
     try:
@@ -139,7 +151,7 @@ def compile_cmd(
             elif what == "cbt":
                 target.write_text(write_cbt(document), "utf-8")
             elif what == "xsd":
-                target.write_text(render_xsd(document_xsd(document)), "utf-8")
+                target.write_text(render_xsd(document_xsd(document, loaded.catalogue)), "utf-8")
                 companion = out_dir / COSTBT_XSD_FILE
                 companion.write_text(render_xsd(costbt_xsd()), "utf-8")
             elif what == "mermaid":

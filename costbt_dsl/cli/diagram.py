@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, AllowUnknownOption, guarded, usage_error
+from costbt_dsl.cli.common import EXIT_INVALID, AllowUnknownOption, NodesOption, guarded, usage_error
 from costbt_dsl.cli.compile import load_tree_graph
 from costbt_dsl.render.layout import COLLAPSE_THRESHOLD, Style
 
@@ -53,6 +53,7 @@ def diagram(
         int | None, typer.Option("--at", help="With --trace: draw the state after this root tick.", metavar="TICK")
     ] = None,
     allow_unknown: AllowUnknownOption = False,
+    nodes: NodesOption = None,
 ) -> None:
     """Draw a tree. The textbook style uses the paper's notation: → sequence, ? fallback, ⇒ parallel,
     →$ SequenceCosts, R? reactive fallback, R→ reactive sequence, ↻ KeepRunningUntilSuccess;
@@ -83,7 +84,7 @@ def diagram(
         usage_error("--collapse and --expand exclude each other")
     if (trace is None) != (at is None):
         usage_error("--trace and --at go together: --trace T.jsonl --at TICK")
-    _, graph = load_tree_graph(file, allow_unknown)
+    _, graph = load_tree_graph(file, allow_unknown, nodes)
     overlay = None
     if trace is not None and at is not None:
         path, tick = trace, at

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.ir.catalogue import Catalogue
+from costbt_dsl.cli.common import NodesOption, load_backend, make_factory, print_diagnostics
 from costbt_dsl.ir.palette import catalogue_json, palette_xml
 
 
@@ -34,20 +34,48 @@ def nodes(
     fmt: Annotated[NodesFormat, typer.Option("--format", help="table, xml (TreeNodesModel) or json.")] = (
         NodesFormat.table
     ),
+    node_packages: NodesOption = None,
+    backend: Annotated[
+        str | None, typer.Option("--backend", help="Also list this backend's leaves (and which implementation wins).")
+    ] = None,
 ) -> None:
-    """Print every node type costbt knows, with its kind and ports.
+    """Print every node type costbt knows, with its kind, origin, implementation and ports.
+
+    The implementation column says who implements each type: built-in, python, a node package's
+    name, or a backend. Where a package and the backend both implement an ID, the backend's is used
+    and a NODE004 warning names the package's.
 
     Example:
 
         costbt nodes --format xml > palette.xml   # import into Groot2 as a palette
+        costbt nodes --nodes my_nodes.py --backend sim
     """
-    cat = Catalogue.builtin()
+    from costbt_dsl.backend import backend_factory
+
+    factory = make_factory(node_packages)
+    if backend is not None:
+        factory = backend_factory(load_backend(backend), factory)
+    print_diagnostics(factory.diagnostics)
+    cat = factory.catalogue
+
+    def implementation(node_id: str) -> str:
+        reg = factory.registration(node_id)
+        return reg.origin if reg is not None else "built-in"
+
     if fmt is NodesFormat.xml:
         sys.stdout.write(palette_xml(cat.values()))
     elif fmt is NodesFormat.json:
-        sys.stdout.write(json.dumps(catalogue_json(cat), indent=2) + "\n")
+        rows = catalogue_json(cat)
+        for row in rows:
+            node_id = str(row["id"])
+            row["implementation"] = implementation(node_id)
+            reg = factory.registration(node_id)
+            row["source"] = str(reg.source) if reg is not None and reg.source is not None else None
+        sys.stdout.write(json.dumps(rows, indent=2) + "\n")
     else:
         width = max(len(k) for k in cat)
+        impl = {k: implementation(k) for k in cat}
+        iw = max(len(v) for v in impl.values())
         for k in sorted(cat):
             s = cat[k]
-            sys.stdout.write(f"{k:<{width}}  {s.kind:<9}  {s.origin:<7}  {_port_text(s.ports)}\n")
+            sys.stdout.write(f"{k:<{width}}  {s.kind:<9}  {s.origin:<7}  {impl[k]:<{iw}}  {_port_text(s.ports)}\n")

@@ -15,11 +15,13 @@ from costbt_dsl.cli.common import (
     EXIT_OK,
     EXIT_RAISED,
     AllowUnknownOption,
+    NodesOption,
     OutputFormat,
     fail,
     guarded,
     load_backend,
     load_for_run,
+    make_factory,
     open_trace,
     print_diagnostics,
 )
@@ -61,6 +63,7 @@ def run(
         ),
     ] = None,
     allow_unknown: AllowUnknownOption = False,
+    nodes: NodesOption = None,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full or json.")] = OutputFormat.text,
 ) -> None:
     """Execute a tree on a backend. Exit 0 ok, 1 invalid input, 3 the tree ended in FAILURE, 4 a node raised.
@@ -68,15 +71,21 @@ def run(
     Without --ticks the tree is ticked until it completes (like tickWhileRunning). A NAME.graph.json
     written by `costbt compile` runs exactly as its source does (the same trace, byte for byte).
 
+    Node types come from the built-ins, the installed node packages, --nodes and the backend; where
+    a package and the backend implement the same ID, the backend's leaf is used (a NODE004 warning
+    says so). Under dry-run, leaves the script names are scripted even when a package implements them.
+
     Example:
 
         costbt run trees/hello.xml --backend dry-run --script trees/hello.script.yaml --trace out/hello.jsonl
+        costbt run my_tree.xml --nodes my_nodes.py --until-done
     """
-    from costbt_dsl.backend import RunRequest, effective_tick_mode
+    from costbt_dsl.backend import RunRequest, backend_factory, effective_tick_mode
     from costbt_dsl.runtime.runner import RunOptions
     from costbt_dsl.runtime.trace import TraceWriter
 
     be = load_backend(backend)
+    factory = backend_factory(be, make_factory(nodes, fmt))
     request = RunRequest(
         options=RunOptions(ticks=ticks, until_done=until_done, tick_mode=(tick_mode or TickMode.once).value),
         script=script,
@@ -87,9 +96,10 @@ def run(
         ticks_given=ticks is not None,
         tick_mode_given=tick_mode is not None,
         extra={"seed_given": seed is not None, **({"period": period} if period is not None else {})},
+        factory=factory,
     )
     scripted = guarded(lambda: be.leaf_names(request), fmt)
-    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt)
+    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, factory)
     print_diagnostics(diags, fmt)
     if plots and not trace:  # the plots are drawn from the trace
         trace = os.path.join(plots, "trace.jsonl")

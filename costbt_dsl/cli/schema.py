@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import OutputFileOption, read_document, usage_error, write_text
+from costbt_dsl.cli.common import NodesOption, OutputFileOption, make_factory, read_document, usage_error, write_text
 
 
 def schema(
@@ -21,6 +21,7 @@ def schema(
         bool, typer.Option("--json-schema", help="Write the JSON Schema (draft-07) of the YAML syntax.")
     ] = False,
     output: OutputFileOption = None,
+    nodes: NodesOption = None,
 ) -> None:
     """Print the XSD (XML) or the JSON Schema (YAML) of costbt documents, generated from the node catalogue.
 
@@ -28,7 +29,8 @@ def schema(
     is accepted with free ports). With FILE it also declares the node models of that document and of
     the files it includes, with their ports. The XSD imports the schema of costbt's extension elements
     from costbt-xml-1.xsd beside it: with -o that file is written next to OUT; the generic copy is
-    schemas/costbt-xml-1.xsd.
+    schemas/costbt-xml-1.xsd. Node types registered by node packages (installed ones, --nodes) are
+    declared too, with the ports their Python code declares.
 
     Example:
 
@@ -44,12 +46,14 @@ def schema(
         usage_error("give exactly one of --xsd and --json-schema")
     if output is not None and xsd and os.path.basename(output) == COSTBT_XSD_FILE:
         usage_error(f"{COSTBT_XSD_FILE} is the name of the extension schema written beside OUT; choose another")
+    factory = make_factory(nodes)
+    base = factory.catalogue if factory.registrations else None
     document = read_document(file) if file is not None else None
     if json_schema:
-        data = generic_json_schema() if document is None else document_json_schema(document)
+        data = generic_json_schema(base) if document is None else document_json_schema(document, base)
         text = render_json_schema(data)
     else:
-        text = render_xsd(btcpp_xsd() if document is None else document_xsd(document))
+        text = render_xsd(btcpp_xsd(base) if document is None else document_xsd(document, base))
     if output is None:
         sys.stdout.write(text)
         return

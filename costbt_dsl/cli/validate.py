@@ -7,13 +7,21 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import AllowUnknownOption, OutputFormat, exit_for, print_diagnostics
+from costbt_dsl.cli.common import (
+    AllowUnknownOption,
+    NodesOption,
+    OutputFormat,
+    exit_for,
+    make_factory,
+    print_diagnostics,
+)
 from costbt_dsl.diagnostics import sort_key
 
 
 def validate(
     files: Annotated[list[str], typer.Argument(help="Documents to check (.xml).", metavar="FILE...")],
     allow_unknown: AllowUnknownOption = False,
+    nodes: NodesOption = None,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full (with source and caret) or json.")] = (
         OutputFormat.text
     ),
@@ -23,12 +31,12 @@ def validate(
     Example:
 
         costbt validate trees/hello.xml --allow-unknown
+        costbt validate my_tree.xml --nodes my_nodes.py
     """
-    from costbt_dsl.loader import load
-
-    all_diags = []
+    factory = make_factory(nodes, fmt)
+    all_diags = list(factory.diagnostics)
     for path in files:
-        loaded = load(path, allow_unknown=allow_unknown)
+        loaded = factory.load(path, allow_unknown=allow_unknown)
         diags = sorted(loaded.diagnostics, key=sort_key)
         all_diags.extend(diags)
         if fmt is not OutputFormat.json:

@@ -133,9 +133,17 @@ class TraceWriter(RunObserver):
         self.flush()
 
     def on_error(self, error: NodeRuntimeError, node: RuntimeNode | None) -> None:
-        """``error``."""
+        """``error`` (with ``source``, the user's file and line, when the node is Python code of theirs)."""
         span = node.span.to_json() if node is not None and node.span is not None else None
-        self._event("error", message=error.message, path=node.path if node is not None else None, span=span)
+        fields: dict[str, Any] = {
+            "message": error.message,
+            "path": node.path if node is not None else None,
+            "span": span,
+        }
+        source = getattr(error, "source", None)
+        if source is not None:  # where in the user's own Python code (nodes written with the public API)
+            fields["source"] = {"path": source.path, "line": source.line}
+        self._event("error", **fields)
         self.flush()
 
     def on_end(self, ticks: int, status: int) -> None:

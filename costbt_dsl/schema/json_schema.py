@@ -431,10 +431,11 @@ def json_schema(
     return schema
 
 
-def document_json_schema(document: Document) -> Schema:
-    """The schema for one document: the built-ins plus the node models of the document and its includes."""
+def document_json_schema(document: Document, base: Catalogue | None = None) -> Schema:
+    """The schema for one document: ``base`` (default: the built-ins) plus the node models of the document
+    and its includes."""
     title = f"costbt document (YAML syntax) with the models of {_name(document)}"
-    return json_schema(document_catalogue(document), title, subtree_specs(document))
+    return json_schema(document_catalogue(document, base), title, subtree_specs(document))
 
 
 def _name(document: Document) -> str:

@@ -46,9 +46,10 @@ REFERENCE_PATTERN = r"\{.+\}"
 INSTANCE_NAME_DOC = "the instance name (shown in traces and editors; default: the node ID)"
 
 
-def document_catalogue(document: Document | None) -> Catalogue:
-    """The built-in catalogue, plus the node models of ``document`` and its includes when given."""
-    catalogue = Catalogue.builtin()
+def document_catalogue(document: Document | None, base: Catalogue | None = None) -> Catalogue:
+    """``base`` (default: the built-ins; a factory's catalogue adds the node types registered in Python),
+    plus the node models of ``document`` and its includes when given."""
+    catalogue = base if base is not None else Catalogue.builtin()
     if document is None:
         return catalogue
     return catalogue.with_models(document.model_list())

@@ -211,9 +211,10 @@ def btcpp_xsd(catalogue: Catalogue | None = None) -> etree._Element:
     return schema
 
 
-def document_xsd(doc: Document) -> etree._Element:
-    """The schema for one document: the built-ins plus the node models of the document and its includes."""
-    return btcpp_xsd(document_catalogue(doc))
+def document_xsd(doc: Document, base: Catalogue | None = None) -> etree._Element:
+    """The schema for one document: ``base`` (default: the built-ins) plus the node models of the document
+    and its includes."""
+    return btcpp_xsd(document_catalogue(doc, base))
 
 
 def render_xsd(schema: etree._Element) -> str:

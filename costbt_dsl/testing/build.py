@@ -14,7 +14,7 @@ unless scripted as ``{"kind": "condition", ...}``); unscripted ones return ``def
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.ir.catalogue import Catalogue, NodeSpec
@@ -28,6 +28,9 @@ from costbt_dsl.testing.scripted import LeafScript, scripted_leaf_factory
 _SPAN = SourceSpan("<test>", 1, 1)
 
 LeafSpec = Sequence[str] | Mapping[str, object]
+
+#: The leaf implementation :func:`build` uses when none is given (the semantics tests run every one).
+DEFAULT_LEAF_IMPL = "scripted"
 
 
 def node(node_id: str, *children: Node, name: str | None = None, **attrs: object) -> Node:
@@ -72,8 +75,14 @@ def build(
     blackboard: Blackboard | None = None,
     clock: Clock | None = None,
     record: bool = True,
+    leaf_impl: str | None = None,
 ) -> tuple[Tree, Recorder]:
-    """Build a tree whose unknown leaves are scripted; returns the tree and its event recorder."""
+    """Build a tree whose unknown leaves are scripted; returns the tree and its event recorder.
+
+    ``leaf_impl`` (default :data:`DEFAULT_LEAF_IMPL`): ``scripted`` for the built-in scripted leaves,
+    ``sync`` or ``stateful`` for the same scripts played by nodes written with the public API
+    (:mod:`costbt_dsl.testing.standins`).
+    """
     leaves = dict(leaves or {})
     tree_defs = {"MainTree": TreeDef("MainTree", root, _SPAN)}
     for tid, troot in (trees or {}).items():
@@ -92,7 +101,21 @@ def build(
         raw = leaves.get(name, leaves.get(spec.id))
         return leaf_script(raw) if raw is not None else default_script
 
+    def script_by_name(name: str, node_id: str) -> LeafScript:
+        raw = leaves.get(name, leaves.get(node_id))
+        return leaf_script(raw) if raw is not None else default_script
+
     recorder = Recorder()
+    impl = leaf_impl or DEFAULT_LEAF_IMPL
+    classes = None
+    if impl != "scripted":  # the same scripts played by nodes written with the public API
+        from costbt_dsl.runtime.registry import builtin_node_classes
+        from costbt_dsl.testing.standins import standin_factory
+
+        classes = builtin_node_classes()
+        classes.update(
+            standin_factory(_scripts_by_id(tree_defs, catalogue, script_for), script_by_name, impl).node_classes()
+        )
     tree = build_tree(
         tree_defs,
         "MainTree",
@@ -101,5 +124,29 @@ def build(
         clock=clock if clock is not None else VirtualClock(),
         blackboard=blackboard,
         observers=[recorder] if record else [],
+        classes=classes,
     )
     return tree, recorder
+
+
+def _scripts_by_id(
+    trees: Mapping[str, TreeDef], catalogue: Catalogue, script_for: Callable[[NodeSpec, str], LeafScript]
+) -> dict[str, LeafScript]:
+    """For every scripted leaf ID: a script standing for all its instances (a condition if any is one;
+    with RUNNING if any instance's script has it)."""
+    out: dict[str, LeafScript] = {}
+    stack = [t.root for t in trees.values() if t.root is not None]
+    while stack:
+        n = stack.pop()
+        stack.extend(n.children)
+        spec = catalogue[n.id]
+        if spec.origin != "custom":
+            continue
+        script = script_for(spec, n.name if n.name is not None else n.id)
+        old = out.get(n.id)
+        if old is None:
+            out[n.id] = script
+        else:
+            kind = "condition" if "condition" in (old.kind, script.kind) else "action"
+            out[n.id] = LeafScript(kind, old.returns + script.returns)
+    return out

@@ -153,7 +153,7 @@ def test_while_do_else_condition_running_leaves_the_branch_running(mode: str) ->
     # 1 | C:S D:R | RUNNING ; 2 | C:R | RUNNING (D not ticked, not halted)
     tree, rec = build(
         node("WhileDoElse", node("C"), node("D"), node("E")),
-        leaves={"C": ["SUCCESS", "RUNNING"], "D": ["RUNNING"]},
+        leaves={"C": {"kind": "condition", "returns": ["SUCCESS", "RUNNING"]}, "D": ["RUNNING"]},
     )
     run_table(tree, rec, mode, [("RUNNING", ["C:SUCCESS", "D:RUNNING"], []), ("RUNNING", ["C:RUNNING"], [])])
     assert tree.root.children[1].status == RUNNING

@@ -85,7 +85,7 @@ def _idle_child_trees() -> list[tuple[str, Node]]:
 
 @pytest.mark.parametrize(("label", "root"), _idle_child_trees(), ids=[t[0] for t in _idle_child_trees()])
 def test_a_child_returning_idle_raises(label: str, root: Node) -> None:
-    tree, _ = build(root, leaves={"I": ["IDLE"]})
+    tree, _ = build(root, leaves={"I": ["IDLE"]}, leaf_impl="scripted")  # a user node refuses IDLE itself
     with pytest.raises(NodeRuntimeError, match="IDLE"):
         tree.tick_exactly_once()
 

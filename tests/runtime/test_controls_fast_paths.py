@@ -185,7 +185,7 @@ def test_generated_sources_compile_and_name_their_statuses() -> None:
 def test_a_generated_tick_shows_its_source_in_tracebacks() -> None:
     import traceback
 
-    tree, _ = build(node("Sequence", node("A"), node("I")), leaves={"I": ["IDLE"]}, record=False)
+    tree, _ = build(node("Sequence", node("A"), node("I")), leaves={"I": ["IDLE"]}, record=False, leaf_impl="scripted")
     with pytest.raises(NodeRuntimeError) as info:
         tree.tick_exactly_once()
     text = "".join(traceback.format_exception(info.value))

@@ -251,7 +251,7 @@ def test_keep_running_until_success_halt(mode: str) -> None:
     ids=lambda n: n.id,
 )
 def test_child_returning_idle_raises(root: Node) -> None:
-    tree, _ = build(root, leaves={"A": ["IDLE"]})
+    tree, _ = build(root, leaves={"A": ["IDLE"]}, leaf_impl="scripted")  # a user node refuses IDLE itself
     with pytest.raises(NodeRuntimeError) as err:
         tree.tick_exactly_once()
     assert err.value.node is tree.root

@@ -1,4 +1,9 @@
-"""The dry-run backend: every non-built-in leaf is scripted; the clock is virtual."""
+"""The dry-run backend: leaves are scripted; the clock is virtual.
+
+A leaf the script names (by instance name or ID) is scripted. Any other leaf is the user's node
+when one is registered for its ID (``--nodes``, an installed node package, ``Factory.register``),
+else a scripted leaf returning the script's ``default``. Built-in nodes are always the built-ins.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,6 @@ from typing import TYPE_CHECKING
 
 from costbt_backends.dryrun.script import DryRunScript, ScriptEvent, load_script
 from costbt_dsl.backend import RunRequest
-from costbt_dsl.compile.build import build_program
 from costbt_dsl.ir.catalogue import NodeSpec
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import VirtualClock
@@ -16,6 +20,7 @@ from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, halt_
 from costbt_dsl.testing.scripted import LeafScript, scripted_leaf_factory
 
 if TYPE_CHECKING:
+    from costbt_dsl.api.factory import Factory
     from costbt_dsl.loader import Loaded
 
 
@@ -37,8 +42,12 @@ class DryRunBackend:
         """Names and IDs the script scripts: such leaves need no node model."""
         return set(self.script_for(request).leaves)
 
-    def build(self, loaded: Loaded, script: DryRunScript, observers: list[Observer]) -> Tree:
-        """Build the tree with scripted leaves and the script's initial blackboard."""
+    def build(
+        self, loaded: Loaded, script: DryRunScript, observers: list[Observer], factory: Factory | None = None
+    ) -> Tree:
+        """Build the tree with scripted leaves (and ``factory``'s nodes) and the script's initial blackboard."""
+        from costbt_dsl.api.factory import Factory
+
         default = LeafScript.of([script.default])
 
         def script_for(spec: NodeSpec, name: str) -> LeafScript:
@@ -51,8 +60,13 @@ class DryRunBackend:
         bb = Blackboard()
         for k, v in script.blackboard.items():
             bb.set(k, v)
-        return build_program(
-            loaded, scripted_leaf_factory(script_for), clock=VirtualClock(), blackboard=bb, observers=observers
+        return (factory or Factory()).build(
+            loaded,
+            leaf_factory=scripted_leaf_factory(script_for),
+            leaf_first=set(script.leaves),
+            clock=VirtualClock(),
+            blackboard=bb,
+            observers=observers,
         )
 
     def tick_mode(self, request: RunRequest) -> str:
@@ -72,7 +86,7 @@ class DryRunBackend:
             period=script.period,
         )
         node_observers: list[Observer] = [observer] if observer is not None else []  # type: ignore[list-item]
-        tree = self.build(loaded, script, node_observers)
+        tree = self.build(loaded, script, node_observers, request.factory)
         before = _events(script.events, "before_tick")
         after = _events(script.events, "after_tick")
 
