@@ -73,7 +73,11 @@ def backend_factory(backend: Backend, factory: Factory | None = None) -> Factory
     A backend lists its node types through an optional ``node_types()`` method (classes written
     with the public API); an ID the user's factory also implements gets a ``NODE004`` warning in the
     result's ``diagnostics``, and ``costbt nodes --backend NAME`` shows which implementation is used.
+    Their specs have the origin ``backend``: a document may define a tree with the ID of a backend
+    leaf (the paper's ``PickAndPlace`` subtree beside the sim's ``PickAndPlace`` action).
     """
+    import dataclasses
+
     from costbt_dsl.api.factory import Factory
     from costbt_dsl.api.registration import registration_for
 
@@ -82,7 +86,12 @@ def backend_factory(backend: Backend, factory: Factory | None = None) -> Factory
     if not callable(method):
         return base
     origin = f"{backend.name} backend"
-    return base.with_backend(backend.name, [registration_for(cls, origin=origin) for cls in method()])
+    registrations = []
+    for cls in method():
+        reg = registration_for(cls, origin=origin)
+        # origin "backend": a document's tree of the same ID wins over the leaf (no BT123/SUB308)
+        registrations.append(dataclasses.replace(reg, spec=dataclasses.replace(reg.spec, origin="backend")))
+    return base.with_backend(backend.name, registrations)
 
 
 def effective_tick_mode(backend: Backend, request: RunRequest) -> str:

@@ -93,10 +93,15 @@ class AsyncDriver:
         return running_loop() or self.own_loop()
 
     def start(self, coro: Coroutine[Any, Any, object]) -> asyncio.Task[Any]:
-        """Schedule ``coro`` as a task; its end wakes the tree (BT.CPP's ``emitWakeUpSignal``)."""
+        """Schedule ``coro`` as a task; its end wakes the tree (BT.CPP's ``emitWakeUpSignal``).
+
+        On the owned loop the coroutine runs at once up to its first ``await`` that waits (so an
+        ``asyncio.sleep(2)`` started at t = 0 ends at t = 2); on a joined loop, when the caller awaits.
+        """
         task = self.loop().create_task(coro)
         self.tasks.add(task)
         task.add_done_callback(self._done)
+        self.pump()
         return task
 
     def _done(self, task: asyncio.Task[Any]) -> None:

@@ -335,10 +335,13 @@ class Factory:
             raise
         return Tree(engine, loaded, run_fanout(given), owned)
 
-    def create_tree_from_text(self, text: str, syntax: str = "xml", **options: Any) -> Tree:
-        """:meth:`create_tree` of a document given as text (``syntax``: ``xml``, ``yaml`` or ``cbt``)."""
+    def create_tree_from_text(self, text: str, syntax: str = "xml", *, path: str = "<text>", **options: Any) -> Tree:
+        """:meth:`create_tree` of a document given as text (``syntax``: ``xml``, ``yaml`` or ``cbt``).
+
+        ``path`` is the name diagnostics give the text; the other options are :meth:`create_tree`'s.
+        """
         allow_unknown = bool(options.pop("allow_unknown", False))
-        return self.create_tree(self.load_text(text, syntax, allow_unknown=allow_unknown), **options)
+        return self.create_tree(self.load_text(text, syntax, path=path, allow_unknown=allow_unknown), **options)
 
     def build(
         self,
@@ -349,11 +352,13 @@ class Factory:
         clock: Clock | None = None,
         blackboard: Blackboard | None = None,
         observers: Iterable[object] = (),
+        services: Mapping[str, object] | None = None,
     ) -> EngineTree:
         """The runtime tree of a valid document, for backends (the public way is :meth:`create_tree`).
 
         ``leaf_factory`` builds the leaves no registration implements (a backend's scripted
-        leaves); ``leaf_first`` names leaves it builds even when a registration exists.
+        leaves); ``leaf_first`` names leaves it builds even when a registration exists; ``services``
+        are a backend's objects its nodes find in ``ctx.services`` from ``setup()`` on.
 
         Raises:
             DiagnosticError: as :meth:`create_tree`.
@@ -368,6 +373,7 @@ class Factory:
             observers=node_observers(observers),  # type: ignore[arg-type]
             classes=self.node_classes(),
             leaf_first=leaf_first,
+            services=services,
         )
 
     def _checked(self, loaded: Loaded, main_tree: str | None) -> Loaded:

@@ -109,8 +109,9 @@ class TreeNode(rt.RuntimeNode):
     ) -> None:
         super().__init__(ctx, name, node_id, path, bb, ports, children, span, params or type(self)._params)
 
-    def setup(self, **params: Any) -> None:  # type: ignore[override]
-        """Called once when the tree is built, with the registration's ``params``. Override it."""
+    def setup(self) -> None:
+        """Called once when the tree is built. Override it; to take the registration's ``params``, declare
+        them as keyword parameters (``def setup(self, robot=None)``) or ``**params``."""
 
     # -- ports -------------------------------------------------------------------------------
     def get_input(self, name: str, default: Any = _MISSING) -> Any:

@@ -110,7 +110,8 @@ def _kind_of(cls: type) -> str | None:
 
 
 def _doc_line(obj: object) -> str:
-    doc = inspect.getdoc(obj) or ""
+    own = obj.__dict__.get("__doc__") if isinstance(obj, type) else getattr(obj, "__doc__", None)
+    doc = inspect.cleandoc(own) if isinstance(own, str) else ""  # a class's own, never its base's
     return doc.strip().splitlines()[0] if doc.strip() else ""
 
 

@@ -174,8 +174,12 @@ def load_for_run(
 
 
 def open_trace(stack: contextlib.ExitStack, path: str, fmt: OutputFormat) -> IO[str]:
-    """``path`` opened for writing a trace, closed with ``stack``; a file that cannot be written is RUN002, exit 1."""
+    """``path`` opened for writing a trace (its folder made), closed with ``stack``; RUN002 and exit 1 when it
+    cannot be written."""
     try:
+        folder = os.path.dirname(path)
+        if folder:
+            os.makedirs(folder, exist_ok=True)
         return stack.enter_context(open(path, "w", encoding="utf-8"))
     except OSError as exc:
         fail([error("RUN002", f"cannot write the trace: {exc}", SourceSpan(path, 1, 1))], fmt)

@@ -25,6 +25,7 @@ from costbt_dsl.cli.common import (
     guarded,
     load_backend,
     load_for_run,
+    make_factory,
     open_trace,
     print_diagnostics,
     usage_error,
@@ -82,10 +83,13 @@ def serve(
 
     if backend not in SERVE_BACKENDS:
         usage_error(f"costbt serve drives {' or '.join(SERVE_BACKENDS)}, not '{backend}'")
+    from costbt_dsl.backend import backend_factory
+
     be = load_backend(backend)
-    options = SessionOptions(scenario=scenario, seed=seed, speed=speed, allow_unknown=allow_unknown)
+    factory = backend_factory(be, make_factory(None, fmt))
+    options = SessionOptions(scenario=scenario, seed=seed, speed=speed, allow_unknown=allow_unknown, factory=factory)
     known = guarded(lambda: options.leaf_names(be), fmt)
-    loaded, diags = load_for_run(file, known, allow_unknown, fmt)
+    loaded, diags = load_for_run(file, known, allow_unknown, fmt, factory)
     if loaded.document is None or loaded.main_tree is None:
         fail(diags or [error("BLD001", "no main tree to run", SourceSpan(file, 1, 1))], fmt)
     print_diagnostics(diags, fmt)

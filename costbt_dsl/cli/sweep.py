@@ -80,7 +80,7 @@ def sweep(
         costbt sweep trees/paper/experiment.xml --scenario trees/paper/cooperative.scenario.yaml
         --grid "eta=0:1:0.25" --grid "xi=0,0.6" --seeds 0,1 -o out/sweep
     """
-    from costbt_dsl.backend import RunRequest
+    from costbt_dsl.backend import RunRequest, backend_factory
     from costbt_dsl.runtime.runner import RunOptions
     from costbt_dsl.sweep.grid import expand, parse_grid, parse_seeds
     from costbt_dsl.sweep.overrides import resolve_rules
@@ -97,7 +97,7 @@ def sweep(
     be = load_backend(backend)
     request = RunRequest(options=RunOptions(ticks=ticks), script=script, scenario=scenario, allow_unknown=allow_unknown)
     scripted = guarded(lambda: be.leaf_names(request), fmt)
-    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt)
+    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, backend_factory(be))
     if loaded.document is None:
         fail(diags, fmt)
     document = loaded.document

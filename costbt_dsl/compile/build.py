@@ -34,11 +34,13 @@ def build_program(
     observers: Iterable[Observer] = (),
     classes: Mapping[str, type[RuntimeNode]] | None = None,
     leaf_first: Collection[str] = (),
+    services: Mapping[str, object] | None = None,
 ) -> Tree:
     """Build the main tree of a loaded, valid document.
 
     ``classes`` (node ID → class; default: the built-ins) and ``leaf_first`` are the lowering's
     (:class:`~costbt_dsl.compile.lower.Lowering`); :meth:`costbt_dsl.Factory.build` passes its registrations.
+    ``services`` are in the tree context's ``services`` before any node is built.
 
     Raises:
         DiagnosticError: the document has errors, no main tree, or cannot be built (code ``BLD001``).
@@ -61,6 +63,7 @@ def build_program(
             subtree_models=models,
             classes=classes,
             leaf_first=leaf_first,
+            services=services,
         )
     except LoweringError as exc:
         span = exc.span or doc.span

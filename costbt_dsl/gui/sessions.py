@@ -9,7 +9,7 @@ backend name, a loaded document and the command's options into one. ``sim`` is s
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from costbt_dsl.backend import Backend, RunRequest
 from costbt_dsl.gui.events import TraceFanout
@@ -36,6 +36,7 @@ class SessionOptions:
         speed: backend seconds per wall second.
         allow_unknown: accept node IDs without a model.
         tick_mode: ``once`` or ``exactly-once`` (None: the scenario's, else ``once``).
+        factory: the node types of the run (:func:`costbt_dsl.backend.backend_factory`); None: the backend's.
     """
 
     scenario: str | None = None
@@ -43,6 +44,7 @@ class SessionOptions:
     speed: float = 1.0
     allow_unknown: bool = False
     tick_mode: str | None = None
+    factory: Any = None
 
     def request(self) -> RunRequest:
         """The backend's run request for these options."""
@@ -53,6 +55,7 @@ class SessionOptions:
             allow_unknown=self.allow_unknown,
             tick_mode_given=self.tick_mode is not None,
             extra={"seed_given": self.seed is not None},
+            factory=self.factory,
         )
 
     def leaf_names(self, backend: Backend) -> set[str]:

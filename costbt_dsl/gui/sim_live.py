@@ -41,7 +41,14 @@ def open_sim_session(loaded: Loaded, options: SessionOptions, fanout: TraceFanou
     tick_mode = options.tick_mode or scenario.tick_mode or "once"
     tree_name = loaded.main_tree or ""
     writer = TraceWriter(fanout, tree_name, "sim", tick_mode)  # type: ignore[arg-type]
-    program = build_sim(loaded, scenario, resolve_seed(request, scenario), [writer], VirtualClock())  # type: ignore[list-item]
+    program = build_sim(
+        loaded,
+        scenario,
+        resolve_seed(request, scenario),
+        [writer],  # type: ignore[list-item]
+        VirtualClock(),
+        factory=request.factory,
+    )
     sim = SimSession(program, tick_mode, pacing="virtual", observer=writer)
     return SimLiveSession(sim, writer, tree_name, options.speed)
 

@@ -81,7 +81,8 @@ class NodeSpec:
 
     ``max_children`` None means unbounded. ``tick_arity`` is True for nodes whose child count BT.CPP
     checks only when ticked (IfThenElse, WhileDoElse, SwitchN); costbt still checks them at load time
-    but as a separate diagnostic code. ``origin`` is ``builtin``, ``costbt`` or ``custom``.
+    but as a separate diagnostic code. ``origin`` is ``builtin``, ``costbt``, ``custom`` (a document's model or
+    a type registered in Python) or ``backend`` (a backend's own leaf).
     """
 
     id: str

@@ -108,6 +108,7 @@ def build_tree(
     enums: Mapping[str, int] | None = None,
     classes: Mapping[str, type[RuntimeNode]] | None = None,
     leaf_first: Collection[str] = (),
+    services: Mapping[str, object] | None = None,
 ) -> Tree:
     """Lower ``main_tree`` into a :class:`Tree`, instrument it for ``observers``, prepare it.
 
@@ -124,6 +125,8 @@ def build_tree(
         return compile_script(source, enums)
 
     factory: LeafFactory = leaf_factory  # type: ignore[assignment]
+    if services:  # a backend's objects, for its leaves' setup()
+        ctx.services.update(services)
     ctx.services["compile_script"] = compile_
     ctx.services["enums"] = dict(enums or {})
     result = lower(trees, main_tree, catalogue, factory, ctx, compile_, subtree_models, classes, leaf_first)

@@ -120,6 +120,9 @@ def run(
         _stop_on_error(tree, observer, outcome, err, err.node, k)
     if observer is not None:
         observer.on_end(outcome.ticks, outcome.status)
+    driver = tree.ctx.async_driver
+    if driver is not None:  # the run is over: cancel what async actions still run, close their loop
+        driver.close()
     return outcome
 
 

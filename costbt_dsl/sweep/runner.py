@@ -85,7 +85,7 @@ def _failed(point: SweepPoint, problem: Diagnostic) -> PointResult:
 
 def run_point(job: PointJob) -> PointResult:
     """Run one point (in a worker process or here) and measure it; never raises for a failed run."""
-    from costbt_dsl.backend import BackendNotFound, RunRequest, load
+    from costbt_dsl.backend import BackendNotFound, RunRequest, backend_factory, load
     from costbt_dsl.diagnostics import has_errors, sort_key
     from costbt_dsl.loader import load as load_document
     from costbt_dsl.plot.trace_model import parse_trace
@@ -111,11 +111,14 @@ def run_point(job: PointJob) -> PointResult:
     )
     try:
         scripted = backend.leaf_names(request)
+        factory = backend_factory(backend)
+        request = dataclasses.replace(request, factory=factory)
         loaded = load_document(
             opts.file,
             allow_unknown=bool(scripted) or opts.allow_unknown,
             known_leaves=scripted,
             warn_unknown=opts.allow_unknown,
+            catalogue=factory.catalogue,
         )
         if has_errors(loaded.diagnostics) or loaded.document is None:
             return _failed(point, min((d for d in loaded.diagnostics if d.is_error), key=sort_key))

@@ -65,8 +65,9 @@ def _player(node: TreeNode, script_for: ScriptFor) -> _Player:
 class StandInStateful(StatefulActionNode):
     """An action playing its script from ``on_start`` and ``on_running``."""
 
-    def setup(self, script_for: ScriptFor) -> None:  # type: ignore[override]
+    def setup(self, script_for: ScriptFor | None = None) -> None:
         """Find this instance's script."""
+        assert script_for is not None
         self.player = _Player(script_for(self.name, self.id))
 
     def on_start(self) -> NodeStatus:
@@ -81,8 +82,9 @@ class StandInStateful(StatefulActionNode):
 class StandInSync(SyncActionNode):
     """A synchronous action class playing its script."""
 
-    def setup(self, script_for: ScriptFor) -> None:  # type: ignore[override]
+    def setup(self, script_for: ScriptFor | None = None) -> None:
         """Find this instance's script."""
+        assert script_for is not None
         self.player = _Player(script_for(self.name, self.id))
 
     def tick(self) -> NodeStatus:
@@ -93,8 +95,9 @@ class StandInSync(SyncActionNode):
 class StandInCondition(ConditionNode):
     """A condition class playing its script."""
 
-    def setup(self, script_for: ScriptFor) -> None:  # type: ignore[override]
+    def setup(self, script_for: ScriptFor | None = None) -> None:
         """Find this instance's script."""
+        assert script_for is not None
         self.player = _Player(script_for(self.name, self.id))
 
     def tick(self) -> NodeStatus:

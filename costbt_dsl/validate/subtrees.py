@@ -28,7 +28,7 @@ MAX_SUBTREE_DEPTH = 256
 def _check_call(ctx: Context, tree_id: str, node: Node) -> list[Diagnostic]:
     out: list[Diagnostic] = []
     sid = node.subtree_id or ""
-    if sid in ctx.known:
+    if sid in ctx.known and ctx.known[sid].origin != "backend":  # a backend's leaf gives way to a tree
         msg = f'<SubTree ID="{sid}"> uses the name of the node type {sid}, which BT.CPP refuses; call a tree'
         out.append(error("SUB308", msg, node.span))
     elif sid not in ctx.trees:

@@ -73,7 +73,7 @@ def check_tree_ids(ctx: Context) -> list[Diagnostic]:
                         "use letters, digits, '_' or '-'"
                     )
                     out.append(error("BT121", msg, tree.span))
-        if tree.id in ctx.known:
+        if tree.id in ctx.known and ctx.known[tree.id].origin != "backend":  # a backend's leaf gives way
             msg = f"tree ID '{tree.id}' is the name of a node type; BT.CPP refuses it: rename the tree"
             out.append(error("BT123", msg, tree.span))
     return out

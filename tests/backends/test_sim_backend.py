@@ -223,7 +223,8 @@ def test_an_unknown_move_target_stops_the_run_with_a_located_error(tmp_path: Pat
 
 
 def test_sim_leaves_need_no_node_model_but_other_unknown_ids_are_errors(tmp_path: Path) -> None:
-    assert {"PickAndPlace", "MoveTo", "IsHumanPresent"} <= SimBackend().leaf_names(None)  # type: ignore[arg-type]
+    # the sim leaves are registered node types with their ports declared in Python (no model needed)
+    assert {"PickAndPlace", "MoveTo", "IsHumanPresent"} <= {cls.node_id for cls in SimBackend().node_types()}
     doc = tmp_path / "bad.xml"
     doc.write_text(ONE_TASK.replace('<IsTaskDone task="rotor"/>', '<Teleport task="rotor"/>'))
     r = cli(["run", str(doc), "--backend", "sim"])
@@ -382,7 +383,10 @@ def test_a_sim_leaf_without_its_port_is_a_located_error(tmp_path: Path) -> None:
     )
     r = cli(["run", str(doc), "--backend", "sim"])
     assert r.exit_code == 1
-    assert r.stderr.strip() == f"{doc}:4:7: error[BLD001]: 'MoveTo' needs the port 'target'"
+    # the sim leaves declare their ports in Python: the validator warns as for a <TreeNodesModel>
+    warned, failed = r.stderr.strip().splitlines()
+    assert warned.startswith(f"{doc}:4:7: warning[PORT202]: MoveTo is missing its required port 'target'")
+    assert failed == f"{doc}:4:7: error[BLD001]: 'MoveTo' needs the port 'target'"
 
 
 def test_wall_pacing_gives_the_same_run_as_virtual_pacing() -> None:

@@ -262,12 +262,11 @@ def build_cell(tree: str, scenario: Scenario, seed: int) -> Cell:
     Raises:
         DiagnosticError: the tree or the scenario is invalid.
     """
-    from costbt_backends.sim.backend import with_task_positions
-    from costbt_backends.sim.leaves import LEAVES
+    from costbt_backends.sim.backend import SimBackend, with_task_positions
+    from costbt_dsl.backend import backend_factory
     from costbt_dsl.diagnostics import DiagnosticError
-    from costbt_dsl.loader import load
 
-    loaded = load(tree, known_leaves=set(LEAVES))
+    loaded = backend_factory(SimBackend()).load(tree)
     if not loaded.ok or loaded.document is None:
         raise DiagnosticError(loaded.diagnostics)
     loaded = with_task_positions(loaded, scenario.tasks)

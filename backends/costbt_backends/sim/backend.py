@@ -25,11 +25,10 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from costbt_backends.sim.cell import Cell
-from costbt_backends.sim.leaves import LEAVES, SERVICE, SimWorld
+from costbt_backends.sim.leaves import NODE_TYPES, SERVICE, SimWorld
 from costbt_backends.sim.scenario import Scenario, Vec3, check_against_tasks, load_scenario
 from costbt_backends.sim.world import WorldPublisher
-from costbt_dsl.backend import RunRequest
-from costbt_dsl.compile.build import build_with_leaves
+from costbt_dsl.backend import RunRequest, backend_factory
 from costbt_dsl.diagnostics import DiagnosticError
 from costbt_dsl.ir.document import Document
 from costbt_dsl.runtime.blackboard import Blackboard
@@ -39,6 +38,7 @@ from costbt_dsl.runtime.node import Observer
 from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, run
 
 if TYPE_CHECKING:
+    from costbt_dsl import Factory, TreeNode
     from costbt_dsl.loader import Loaded
 
 
@@ -110,8 +110,12 @@ def build_sim(
     seed: int,
     observers: list[Observer] | None = None,
     clock: Clock | None = None,
+    factory: Factory | None = None,
 ) -> SimProgram:
     """Build the cell and the tree for ``scenario``.
+
+    Node types are ``factory``'s (a user's node packages, with the sim leaves winning; see
+    :func:`costbt_dsl.backend.backend_factory`); default: the sim leaves only.
 
     Raises:
         DiagnosticError: the scenario names tasks the document lacks, or the document cannot be built.
@@ -133,8 +137,13 @@ def build_sim(
     world = SimWorld(cell, WorldPublisher(cell, root_bb))
     world.publisher.publish()
 
-    tree = build_with_leaves(
-        loaded, LEAVES, {SERVICE: world}, clock=clock or SimClock(), blackboard=root_bb, observers=observers or []
+    nodes = factory if factory is not None else backend_factory(SimBackend())
+    tree = nodes.build(
+        loaded,
+        clock=clock or SimClock(),
+        blackboard=root_bb,
+        observers=observers or [],
+        services={SERVICE: world},
     )
     program = SimProgram(tree, cell, world, scenario, seed)
 
@@ -157,9 +166,13 @@ class SimBackend:
         """Always available."""
         return None
 
+    def node_types(self) -> tuple[type[TreeNode], ...]:
+        """The sim leaves (:mod:`.leaves`): their ports are declared in Python, so documents need no model."""
+        return NODE_TYPES
+
     def leaf_names(self, request: RunRequest) -> set[str]:
-        """The sim leaf types: documents may use them without a node model."""
-        return set(LEAVES)
+        """None: the sim leaves are registered node types (:meth:`node_types`), checked like any other."""
+        return set()
 
     def scenario_for(self, request: RunRequest) -> Scenario:
         """The request's scenario (the defaults when none was given). Raises DiagnosticError."""
@@ -175,7 +188,8 @@ class SimBackend:
         """Run the main tree in the scenario's cell. Raises DiagnosticError for a bad scenario."""
         scenario = self.scenario_for(request)
         node_observers: list[Observer] = [observer] if observer is not None else []  # type: ignore[list-item]
-        program = build_sim(loaded, scenario, resolve_seed(request, scenario), node_observers)
+        factory = request.factory if request.factory is not None else backend_factory(self)
+        program = build_sim(loaded, scenario, resolve_seed(request, scenario), node_observers, factory=factory)
         opts = request.options
         options = RunOptions(
             ticks=opts.ticks if request.ticks_given else program.ticks(),

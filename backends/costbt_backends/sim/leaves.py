@@ -15,6 +15,10 @@ An action starts its cell action when first ticked and is RUNNING until the cell
 succeeded or failed. Halting it stops the robot where it is; a task the robot was working on is
 abandoned (``task`` ``abandon`` event, the object put down where the robot stands). Every leaf
 finds the cell's :class:`SimWorld` in ``ctx.services["sim"]``.
+
+The leaves are written with the public node API (:class:`costbt_dsl.StatefulActionNode`,
+:class:`costbt_dsl.ConditionNode`), as a user writes theirs; the backend registers :data:`NODE_TYPES`,
+which win over a user's node package implementing the same IDs (``NODE004``).
 """
 
 from __future__ import annotations
@@ -24,9 +28,8 @@ from typing import ClassVar
 from costbt_backends.sim.cell import FAILED, RUNNING, SUCCEEDED, Cell, CellError
 from costbt_backends.sim.scenario import ROBOT_ID
 from costbt_backends.sim.world import WorldPublisher
+from costbt_dsl import ConditionNode, InputPort, NodeStatus, StatefulActionNode, TreeNode
 from costbt_dsl.compile.build import leaf_service, required_port
-from costbt_dsl.runtime import status as st
-from costbt_dsl.runtime.node import ConditionNode, RuntimeNode, StatefulActionNode
 
 #: The key of the sim world in ``TreeContext.services``.
 SERVICE = "sim"
@@ -40,7 +43,7 @@ class SimWorld:
         self.publisher = publisher
 
 
-def _world(node: RuntimeNode) -> SimWorld:
+def _world(node: TreeNode) -> SimWorld:
     return leaf_service(node, SERVICE, SimWorld, "sim")
 
 
@@ -52,12 +55,11 @@ class _SimAction(StatefulActionNode):
 
     def setup(self) -> None:
         """Find the world and the target port."""
-        super().setup()
         self.world = _world(self)
         self.target_port = required_port(self, self.port_name)
         self.action = 0
 
-    def on_start(self) -> int:
+    def on_start(self) -> NodeStatus:
         """Start the cell action; SUCCESS/FAILURE at once when it cannot run or has nothing to do."""
         target = str(self.target_port.get())
         try:
@@ -67,7 +69,7 @@ class _SimAction(StatefulActionNode):
         self.world.publisher.publish()
         return self._poll()
 
-    def on_running(self) -> int:
+    def on_running(self) -> NodeStatus:
         """RUNNING until the cell action ends."""
         return self._poll()
 
@@ -76,41 +78,52 @@ class _SimAction(StatefulActionNode):
         self.world.cell.cancel(self.action)
         self.world.publisher.publish()
 
-    def _poll(self) -> int:
+    def _poll(self) -> NodeStatus:
         s = self.world.cell.action_status(self.action)
         if s == RUNNING:
-            return st.RUNNING
+            return NodeStatus.RUNNING
         if s == SUCCEEDED:
-            return st.SUCCESS
+            return NodeStatus.SUCCESS
         if s == FAILED:
-            return st.FAILURE
-        return st.FAILURE  # cancelled: another action replaced it
+            return NodeStatus.FAILURE
+        return NodeStatus.FAILURE  # cancelled: another action replaced it
+
+
+_TASK = "a task id"
 
 
 class PickAndPlaceNode(_SimAction):
-    """``PickAndPlace task=…``: the whole move-pick-move-place as one action."""
+    """Move to the task's object, pick it, move to the box, place it (one action)."""
 
+    node_id = "PickAndPlace"
+    provided_ports = (InputPort("task", str, description=_TASK),)
     action_kind = "pick_and_place"
     port_name = "task"
 
 
 class MoveToNode(_SimAction):
-    """``MoveTo target=…``: drive to a task's object or a named location."""
+    """Drive to a task's object or a named location (``box``)."""
 
+    node_id = "MoveTo"
+    provided_ports = (InputPort("target", str, description="a task id (its object) or a named location"),)
     action_kind = "move"
     port_name = "target"
 
 
 class PickNode(_SimAction):
-    """``Pick object=…``: pick a task's object (fails when it is not there)."""
+    """Pick a task's object (fails when it is not there or out of reach)."""
 
+    node_id = "Pick"
+    provided_ports = (InputPort("object", str, description=_TASK),)
     action_kind = "pick"
     port_name = "object"
 
 
 class PlaceNode(_SimAction):
-    """``Place object=…``: put the held object into the box."""
+    """Put the held object into the box (fails unless the robot holds it at the box)."""
 
+    node_id = "Place"
+    provided_ports = (InputPort("object", str, description=_TASK),)
     action_kind = "place"
     port_name = "object"
 
@@ -118,9 +131,10 @@ class PlaceNode(_SimAction):
 class _TaskCondition(ConditionNode):
     """A condition about the task named by port ``task``."""
 
+    provided_ports = (InputPort("task", str, description=_TASK),)
+
     def setup(self) -> None:
         """Find the world and the task port."""
-        super().setup()
         self.world = _world(self)
         self.task_port = required_port(self, "task")
 
@@ -128,46 +142,47 @@ class _TaskCondition(ConditionNode):
 class IsHumanDoingNode(_TaskCondition):
     """SUCCESS while a worker holds a claim on the task (claimed, not finished)."""
 
-    def execute_tick(self) -> int:
+    node_id = "IsHumanDoing"
+
+    def tick(self) -> bool:
         """Read the cell's claims."""
         agent = self.world.cell.claims.get(str(self.task_port.get()))
-        result = st.SUCCESS if agent is not None and agent != ROBOT_ID else st.FAILURE
-        self.status = result
-        return result
+        return agent is not None and agent != ROBOT_ID
 
 
 class IsTaskDoneNode(_TaskCondition):
     """SUCCESS once someone finished the task."""
 
-    def execute_tick(self) -> int:
+    node_id = "IsTaskDone"
+
+    def tick(self) -> bool:
         """Read the cell's done list."""
-        result = st.SUCCESS if str(self.task_port.get()) in self.world.cell.done else st.FAILURE
-        self.status = result
-        return result
+        return str(self.task_port.get()) in self.world.cell.done
 
 
 class IsHumanPresentNode(ConditionNode):
     """SUCCESS while a worker is in the cell."""
 
+    node_id = "IsHumanPresent"
+
     def setup(self) -> None:
         """Find the world."""
-        super().setup()
         self.world = _world(self)
 
-    def execute_tick(self) -> int:
+    def tick(self) -> bool:
         """Read the cell's presence."""
-        result = st.SUCCESS if self.world.cell.human_present else st.FAILURE
-        self.status = result
-        return result
+        return self.world.cell.human_present
 
 
-#: Leaf type ID → runtime class.
-LEAVES: dict[str, type[RuntimeNode]] = {
-    "PickAndPlace": PickAndPlaceNode,
-    "MoveTo": MoveToNode,
-    "Pick": PickNode,
-    "Place": PlaceNode,
-    "IsHumanDoing": IsHumanDoingNode,
-    "IsTaskDone": IsTaskDoneNode,
-    "IsHumanPresent": IsHumanPresentNode,
-}
+#: The sim backend's node types, written with the public API.
+NODE_TYPES: tuple[type[TreeNode], ...] = (
+    PickAndPlaceNode,
+    MoveToNode,
+    PickNode,
+    PlaceNode,
+    IsHumanDoingNode,
+    IsTaskDoneNode,
+    IsHumanPresentNode,
+)
+#: Leaf type ID → node class.
+LEAVES: dict[str, type[TreeNode]] = {cls.node_id or cls.__name__: cls for cls in NODE_TYPES}

@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from costbt_backends.sim.backend import SimClock, SimProgram, build_sim
-from costbt_backends.sim.leaves import LEAVES
 from costbt_backends.sim.scenario import Scenario, load_scenario
 from costbt_dsl.diagnostics import DiagnosticError
 from costbt_dsl.runtime.clock import VirtualClock
@@ -133,14 +132,18 @@ class SimSession:
         Raises:
             DiagnosticError: the document or the scenario has errors.
         """
-        from costbt_dsl.loader import load
+        from costbt_backends.sim.backend import SimBackend
+        from costbt_dsl.backend import backend_factory
 
-        loaded = load(document, allow_unknown=True, known_leaves=set(LEAVES), warn_unknown=False)
+        factory = backend_factory(SimBackend())
+        loaded = factory.load(document)
         if not loaded.ok:
             raise DiagnosticError(loaded.diagnostics)
         sc = load_scenario(scenario) if scenario else Scenario("<none>")
         node_observers: list[Observer] = [observer] if observer is not None else []  # type: ignore[list-item]
-        program = build_sim(loaded, sc, seed if seed is not None else (sc.seed or 0), node_observers, SimClock())
+        program = build_sim(
+            loaded, sc, seed if seed is not None else (sc.seed or 0), node_observers, SimClock(), factory=factory
+        )
         return cls(program, sc.tick_mode or "once", pacing, observer)
 
     # -- intentions from other threads ------------------------------------------------------------
