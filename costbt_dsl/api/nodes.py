@@ -82,7 +82,8 @@ class TreeNode(rt.RuntimeNode):
 
     * ``provided_ports``: the ports (:func:`~costbt_dsl.InputPort` …), BT.CPP's ``providedPorts()``;
     * ``node_id``: the ID it registers under by default (else the class name);
-    * ``description``: shown in ``costbt nodes`` and the palette (else the docstring's first line).
+    * ``description``: shown in ``costbt nodes`` and the palette (else the docstring's first line);
+    * ``free_ports``: True to accept attributes the class does not declare, as untyped ports.
 
     Instance attributes: ``name`` (the instance name), ``id`` (the type ID), ``path`` (unique in the
     tree), ``status``, ``span`` (where the node is written in the tree file).
@@ -91,6 +92,7 @@ class TreeNode(rt.RuntimeNode):
     provided_ports: ClassVar[Sequence[PortSpec]] = ()
     node_id: ClassVar[str | None] = None
     description: ClassVar[str | None] = None
+    free_ports: ClassVar[bool] = False
     #: Set on the class the factory builds for one registration.
     registration: ClassVar[Registration | None] = None
     _params: ClassVar[Mapping[str, Any]] = {}

@@ -253,7 +253,8 @@ def registration_for(
         raise _fail("NODE002", f"'{nid}' is not a valid node ID", where)
     checked = check_ports(nid, declared, where)
     lo, hi = KINDS[kind]
-    spec = NodeSpec(nid, kind, checked, lo, hi, doc, origin="custom")  # type: ignore[arg-type]
+    free = bool(getattr(target, "free_ports", False))
+    spec = NodeSpec(nid, kind, checked, lo, hi, doc, origin="custom", free_ports=free)  # type: ignore[arg-type]
     attrs["_params"] = dict(params or {})
     attrs["__module__"] = getattr(target, "__module__", __name__)
     attrs["__qualname__"] = getattr(target, "__qualname__", name)

@@ -146,7 +146,8 @@ def test_check_and_leaves() -> None:
     backend = Ros2Backend()
     assert backend.name == "ros2"
     assert backend.check() is None
-    assert backend.leaf_names(RunRequest(RunOptions())) >= {"PickAndPlace", "IsHumanDoing", "IsHumanPresent"}
+    # the ros2 leaves are registered node types with their ports declared in Python (no model needed)
+    assert {cls.node_id for cls in backend.node_types()} >= {"PickAndPlace", "IsHumanDoing", "IsHumanPresent"}
 
 
 def test_tree_runs_goals_in_order_with_the_world_from_topics(

@@ -41,6 +41,7 @@ if TYPE_CHECKING:
     from costbt_backends.ros2.leaves import Ros2Services
     from costbt_backends.ros2.node import Ros2Node
     from costbt_backends.ros2.world import WorldState
+    from costbt_dsl import Factory, TreeNode
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
 
@@ -76,11 +77,15 @@ class Ros2Backend:
             return f"missing Python package(s) {', '.join(missing)}: pip install 'costbt[ros2]'"
         return None
 
-    def leaf_names(self, request: RunRequest) -> set[str]:
-        """The ros2 leaf types: documents may use them without a node model."""
-        from costbt_backends.ros2.leaves import LEAVES
+    def node_types(self) -> tuple[type[TreeNode], ...]:
+        """The ros2 leaves (:mod:`.leaves`): their ports are declared in Python, so documents need no model."""
+        from costbt_backends.ros2.leaves import NODE_TYPES
 
-        return set(LEAVES)
+        return NODE_TYPES
+
+    def leaf_names(self, request: RunRequest) -> set[str]:
+        """The IDs of :meth:`node_types`, for a document loaded without the backend's factory."""
+        return {cls.node_id or cls.__name__ for cls in self.node_types()}
 
     def tick_mode(self, request: RunRequest) -> str:
         """The ``--scenario``'s ``tick_mode`` unless ``--tick-mode`` was given (see :func:`run_options`)."""
@@ -103,7 +108,7 @@ class Ros2Backend:
             link.settle(request)
             services, world = link.services, link.world
             root_bb = Blackboard()
-            tree = _build(loaded, services, SERVICE, root_bb, observer)
+            tree = _build(loaded, services, SERVICE, root_bb, observer, request.factory)
             clock = tree.clock
             period = options.period
             pause = threading.Event()
@@ -212,20 +217,24 @@ def run_options(request: RunRequest) -> RunOptions:
     return RunOptions(ticks=opts.ticks, until_done=opts.until_done, tick_mode=tick_mode, period=period)
 
 
-def _build(loaded: Loaded, services: Any, key: str, root_bb: Blackboard, observer: RunObserver | None) -> Any:
-    """The runtime tree with the ros2 leaves, on the wall clock."""
-    from costbt_backends.ros2.leaves import LEAVES
-    from costbt_dsl.compile.build import build_with_leaves
+def _build(
+    loaded: Loaded,
+    services: Any,
+    key: str,
+    root_bb: Blackboard,
+    observer: RunObserver | None,
+    factory: Factory | None = None,
+) -> Any:
+    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only), on the wall clock."""
+    from costbt_dsl.backend import backend_factory
 
-    # A trace writer observes nodes too (on_leaf, on_halt, on_status); a plain RunObserver does not.
-    observers = [observer] if observer is not None and hasattr(observer, "on_leaf") else []
-    return build_with_leaves(
+    nodes = factory if factory is not None else backend_factory(Ros2Backend())
+    return nodes.build(
         loaded,
-        LEAVES,
-        {key: services},
         clock=WallClock(),
         blackboard=root_bb,
-        observers=observers,  # type: ignore[arg-type]
+        observers=[observer] if observer is not None else [],
+        services={key: services},
     )
 
 

@@ -27,11 +27,11 @@ from typing import Any, ClassVar
 from costbt_backends.ros2.action_client import ActionClient
 from costbt_backends.ros2.goal_tracker import GoalTracker, Verdict
 from costbt_backends.ros2.world import WorldSnapshot
+from costbt_dsl import ConditionNode, InputPort, StatefulActionNode, TreeNode
 from costbt_dsl.compile.build import leaf_service, required_port
 from costbt_dsl.runtime import status as st
-from costbt_dsl.runtime.node import ConditionNode, RuntimeNode, StatefulActionNode
 
-__all__ = ["LEAVES", "SERVICE", "Ros2Services"]
+__all__ = ["LEAVES", "NODE_TYPES", "SERVICE", "Ros2Services"]
 
 #: The key of the backend's services in ``TreeContext.services``.
 SERVICE = "ros2"
@@ -49,23 +49,27 @@ class Ros2Services:
     world: WorldSnapshot = field(default_factory=WorldSnapshot)
 
 
-def _services(node: RuntimeNode) -> Ros2Services:
+def _services(node: TreeNode) -> Ros2Services:
     return leaf_service(node, SERVICE, Ros2Services, "ros2")
 
 
 class ExecuteTaskNode(StatefulActionNode):
-    """A robot action: one ExecuteTask goal per activation, its task id read from port ``port_name``."""
+    """A robot action: one ExecuteTask goal per activation, its task id read from port ``port_name``.
+
+    Attributes the tree gives beyond the declared port are ports too (``free_ports``): every port
+    that is set goes into the goal's ``parameters``.
+    """
 
     port_name: ClassVar[str] = "task"
+    free_ports = True
 
     def setup(self) -> None:
         """Find the services and the task port."""
-        super().setup()
         self.services = _services(self)
         self.task_port = required_port(self, self.port_name)
         self.tracker: GoalTracker | None = None
 
-    def on_start(self) -> int:
+    def on_start(self) -> int:  # type: ignore[override]
         """Send the goal; RUNNING (or FAILURE at once if it cannot be answered)."""
         services = self.services
         types = services.client.node.types
@@ -83,7 +87,7 @@ class ExecuteTaskNode(StatefulActionNode):
         self.tracker = GoalTracker(services.client, services.answer_timeout)
         return self._report(self.tracker.start(goal))
 
-    def on_running(self) -> int:
+    def on_running(self) -> int:  # type: ignore[override]
         """RUNNING until the goal's verdict."""
         if self.tracker is None:
             raise self.fail(f"'{self.name}' is RUNNING without a goal")
@@ -108,27 +112,38 @@ class ExecuteTaskNode(StatefulActionNode):
             events("goal", node=self.path, outcome=what, reason=reason)
 
 
-class PickAndPlaceNode(ExecuteTaskNode):
-    """``PickAndPlace task=…``."""
+_TASK = "a task id"
 
+
+class PickAndPlaceNode(ExecuteTaskNode):
+    """An ExecuteTask goal: the whole pick-and-place of the task's object."""
+
+    node_id = "PickAndPlace"
+    provided_ports = (InputPort("task", str, description=_TASK),)
     port_name = "task"
 
 
 class MoveToNode(ExecuteTaskNode):
-    """``MoveTo target=…``."""
+    """An ExecuteTask goal: drive to a task's object or a named location."""
 
+    node_id = "MoveTo"
+    provided_ports = (InputPort("target", str, description="a task id (its object) or a named location"),)
     port_name = "target"
 
 
 class PickNode(ExecuteTaskNode):
-    """``Pick object=…``."""
+    """An ExecuteTask goal: pick a task's object."""
 
+    node_id = "Pick"
+    provided_ports = (InputPort("object", str, description=_TASK),)
     port_name = "object"
 
 
 class PlaceNode(ExecuteTaskNode):
-    """``Place object=…``."""
+    """An ExecuteTask goal: place the held object into the box."""
 
+    node_id = "Place"
+    provided_ports = (InputPort("object", str, description=_TASK),)
     port_name = "object"
 
 
@@ -137,18 +152,13 @@ class _WorldCondition(ConditionNode):
 
     def setup(self) -> None:
         """Find the services."""
-        super().setup()
         self.services = _services(self)
-
-    def answer(self, holds: bool) -> int:
-        """SUCCESS when the condition ``holds``, else FAILURE (and remember it as the status)."""
-        result = st.SUCCESS if holds else st.FAILURE
-        self.status = result
-        return result
 
 
 class _TaskCondition(_WorldCondition):
     """A condition about the task named by port ``task``."""
+
+    provided_ports = (InputPort("task", str, description=_TASK),)
 
     def setup(self) -> None:
         """Also find the task port."""
@@ -157,41 +167,49 @@ class _TaskCondition(_WorldCondition):
 
 
 class IsHumanDoingNode(_TaskCondition):
-    """SUCCESS while a worker holds a claim on the task."""
+    """SUCCESS while a worker holds a claim on the task (``/costbt/human/intention``)."""
 
-    def execute_tick(self) -> int:
+    node_id = "IsHumanDoing"
+
+    def tick(self) -> bool:
         """A claim by someone other than the robot."""
         agent = self.services.world.task_claims.get(_text(self.task_port.get()))
-        return self.answer(agent is not None and agent != ROBOT_ID)
+        return agent is not None and agent != ROBOT_ID
 
 
 class IsTaskDoneNode(_TaskCondition):
     """SUCCESS once someone finished the task."""
 
-    def execute_tick(self) -> int:
+    node_id = "IsTaskDone"
+
+    def tick(self) -> bool:
         """The task is in ``tasks_done``."""
-        return self.answer(_text(self.task_port.get()) in self.services.world.tasks_done)
+        return _text(self.task_port.get()) in self.services.world.tasks_done
 
 
 class IsHumanPresentNode(_WorldCondition):
-    """SUCCESS while the last presence message said true."""
+    """SUCCESS while the last presence message (``/costbt/human/present``) said true."""
 
-    def execute_tick(self) -> int:
+    node_id = "IsHumanPresent"
+
+    def tick(self) -> bool:
         """``human_present`` is true."""
-        return self.answer(self.services.world.human_present is True)
+        return self.services.world.human_present is True
 
 
 def _text(value: Any) -> str:
     return value if isinstance(value, str) else str(value)
 
 
-#: Leaf type ID → runtime class.
-LEAVES: dict[str, type[RuntimeNode]] = {
-    "PickAndPlace": PickAndPlaceNode,
-    "MoveTo": MoveToNode,
-    "Pick": PickNode,
-    "Place": PlaceNode,
-    "IsHumanDoing": IsHumanDoingNode,
-    "IsTaskDone": IsTaskDoneNode,
-    "IsHumanPresent": IsHumanPresentNode,
-}
+#: The ros2 backend's node types, written with the public API.
+NODE_TYPES: tuple[type[TreeNode], ...] = (
+    PickAndPlaceNode,
+    MoveToNode,
+    PickNode,
+    PlaceNode,
+    IsHumanDoingNode,
+    IsTaskDoneNode,
+    IsHumanPresentNode,
+)
+#: Leaf type ID → node class.
+LEAVES: dict[str, type[TreeNode]] = {cls.node_id or cls.__name__: cls for cls in NODE_TYPES}

@@ -137,7 +137,7 @@ class Ros2Session:
             intentions = link.node.publisher(HUMAN_INTENTION, HUMAN_INTENTION_TYPE, ros_qos.DEFAULT)
             link.settle(request)
             root_bb = Blackboard()
-            tree = _build(loaded, link.services, SERVICE, root_bb, observer)
+            tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory)
             return cls(link, intentions, tree, root_bb, observer, request.options.tick_mode)
         except BaseException:
             link.node.close()

@@ -171,8 +171,11 @@ class SimBackend:
         return NODE_TYPES
 
     def leaf_names(self, request: RunRequest) -> set[str]:
-        """None: the sim leaves are registered node types (:meth:`node_types`), checked like any other."""
-        return set()
+        """The IDs of :meth:`node_types`, for a document loaded without the backend's factory.
+
+        (With it, as ``costbt run`` loads, they are registered types and their ports are checked.)
+        """
+        return {cls.node_id or cls.__name__ for cls in self.node_types()}
 
     def scenario_for(self, request: RunRequest) -> Scenario:
         """The request's scenario (the defaults when none was given). Raises DiagnosticError."""
