@@ -427,3 +427,69 @@ def test_a_decorator_needs_exactly_one_child() -> None:
     with pytest.raises(DiagnosticError) as info:
         factory.create_tree_from_text(xml("<RateController><AlwaysSuccess/><AlwaysSuccess/></RateController>"))
     assert [d.code for d in info.value.diagnostics] == ["BT101"]
+
+
+# ------------------------------------------------------------------------------------------
+# Every way BT.CPP halts a running node, with an async action as the node
+# ------------------------------------------------------------------------------------------
+
+COSTS_DOC = """
+<costbt:Tasks>
+  <costbt:Task id="near" position="1;0;0" weight="1" duration="1" mean_duration="1" agents="robot"/>
+  <costbt:Task id="far" position="5;0;0" weight="1" duration="1" mean_duration="1" agents="robot"/>
+</costbt:Tasks>
+<costbt:CostModel terms="R"/>
+<costbt:WeightSchedule><costbt:Default eta="0" rho="1" xi="0" upsilon="0"/></costbt:WeightSchedule>
+"""
+
+#: name → (tree body, extra document elements, what happens before tick 3 so that ``n`` is halted)
+HALTERS: dict[str, tuple[str, str, dict[str, object]]] = {
+    "ReactiveSequence": (
+        '<ReactiveSequence><ScriptCondition code="go"/><Navigate name="n" seconds="60"/></ReactiveSequence>',
+        "",
+        {"go": False},
+    ),
+    "ReactiveFallback": (
+        '<ReactiveFallback><ScriptCondition code="!go"/><Navigate name="n" seconds="60"/></ReactiveFallback>',
+        "",
+        {"go": False},
+    ),
+    "Timeout": ('<Timeout msec="1500"><Navigate name="n" seconds="60"/></Timeout>', "", {}),
+    "Parallel": (
+        '<Parallel success_count="1"><Navigate name="n" seconds="60"/><Sleep msec="1500"/></Parallel>',
+        "",
+        {},
+    ),
+    "SequenceCosts replan": (
+        '<SequenceCosts tasks="near;far" replan="true"><Navigate name="n" seconds="60"/>'
+        '<Navigate name="m" seconds="60"/></SequenceCosts>',
+        COSTS_DOC,
+        {"robot_position": [6.0, 0.0, 0.0]},  # now "far" is the nearer task: the running one is halted
+    ),
+}
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("halter", sorted(HALTERS))
+def test_every_halt_cancels_a_running_async_action_exactly_once(halter: str, mode: str) -> None:
+    body, extra, change = HALTERS[halter]
+    events: list[str] = []
+    factory = Factory()
+    factory.register(Navigate, params={"events": events})
+    clock = VirtualClock()
+    doc = xml(body, extra).replace("<root ", '<root xmlns:costbt="https://costbt.dev/xml/1" ', 1)
+    start = {"go": True, "robot_position": [0.0, 0.0, 0.0], "task_claims": {}, "tasks_done": []}
+    tree = factory.create_tree_from_text(doc, clock=clock, blackboard=start)
+    assert tick(tree, mode) is NodeStatus.RUNNING
+    clock.advance(1.0)
+    assert tick(tree, mode) is NodeStatus.RUNNING
+    assert events == ["run n"]
+    clock.advance(1.0)
+    for key, value in change.items():
+        tree.blackboard.set(key, value)
+    tick(tree, mode)
+    assert events[:3] == ["run n", "cancelled n", "cleanup n"], halter
+    assert events[3:] in ([], ["run m"]), halter  # SequenceCosts started the cheaper task instead
+    tree.halt()
+    tree.close()
+    assert events.count("cancelled n") == 1
