@@ -589,11 +589,19 @@ def section_builtin(factory: Factory, sizes: list[int], target: int, reps: int) 
     return rows
 
 
-def per_call(fn: Callable[[], object], reps: int, n: int = 200_000) -> float:
-    """Median ns per call of ``fn``, the loop included (compare with the empty function's line)."""
+def per_call(cases: dict[str, Callable[[], object]], reps: int, n: int = 200_000) -> dict[str, float]:
+    """ns per call of each case, the loop included: the minimum of ``reps`` rounds, the cases interleaved per round.
+
+    The minimum (as ``timeit`` advises for micro-timings) is the least disturbed by other processes.
+    """
     gc.collect()
-    time_ticks(fn, n // 5)
-    return statistics.median(time_ticks(fn, n) / n for _ in range(reps))
+    for fn in cases.values():
+        time_ticks(fn, n // 5)
+    best = {name: math.inf for name in cases}
+    for _ in range(max(reps, 7)):
+        for name, fn in cases.items():
+            best[name] = min(best[name], time_ticks(fn, n) / n)
+    return best
 
 
 def section_breakdown(factory: Factory, reps: int) -> dict[str, float]:
@@ -625,11 +633,11 @@ def section_breakdown(factory: Factory, reps: int) -> dict[str, float]:
     for leaf, what in LEAF_VARIANTS.items():
         cases[f"{leaf}.execute_tick() ({what})"] = nodes[leaf].execute_tick
     cases["Step.execute_tick() from IDLE (on_start -> RUNNING; + reset)"] = step_start
-    out = {}
-    print(f"{'call':<72} {'ns/call':>8}")
-    for name, fn in cases.items():
-        out[name] = per_call(fn, reps)
-        print(f"{name:<72} {out[name]:>8.1f}", flush=True)
+    out = per_call(cases, reps)
+    empty_ns = out["an empty Python function (loop + call)"]
+    print(f"{'call':<72} {'ns/call':>8} {'- empty fn':>10}")
+    for name, ns in out.items():
+        print(f"{name:<72} {ns:>8.1f} {ns - empty_ns:>10.1f}")
     return out
 
 
@@ -639,24 +647,30 @@ def main() -> None:
     ap.add_argument("--sizes", default="100,1000,10000", help="node counts (default 100,1000,10000)")
     ap.add_argument("--target-node-ticks", type=int, default=200_000, help="node ticks per timed repetition")
     ap.add_argument("--reps", type=int, default=5, help="timed repetitions (the median is reported)")
+    ap.add_argument("--sections", default="1,2,3", help="which sections to run (default 1,2,3)")
     a = ap.parse_args()
+    run = set(a.sections.split(","))
     sizes = [int(s) for s in a.sizes.split(",")]
     RESULTS.mkdir(exist_ok=True)
     factory = make_factory()
     py = platform.python_version()
-    print(
-        f"== 1. user leaves, costbt (engine.tick_once) vs py_trees {version('py_trees')} (root.tick_once); "
-        f"python {py}; ns per node-tick, median of {a.reps} =="
-    )
-    s1 = section_pytrees(factory, sizes, a.target_node_ticks, a.reps)
-    print(
-        f"== 2. user leaf vs built-in AlwaysSuccess (costbt engine.tick_once; ns per node-tick, median of {a.reps}) =="
-    )
-    s2 = section_builtin(factory, sizes, a.target_node_ticks, a.reps)
-    print("== 3. one leaf's tick, per call (loop overhead included) ==")
-    s3 = section_breakdown(factory, a.reps)
-    worst_pt = min(r.extra["ratio"] for r in s1)
-    worst_user = max(v["ratio"] for r in s2 for k, v in r.extra.items() if k != next(iter(LEAF_VARIANTS)))
+    s1: list[Row] = []
+    s2: list[Row] = []
+    s3: dict[str, float] = {}
+    if "1" in run:
+        print(
+            f"== 1. user leaves, costbt (engine.tick_once) vs py_trees {version('py_trees')} (root.tick_once); "
+            f"python {py}; ns per node-tick, median of {a.reps} =="
+        )
+        s1 = section_pytrees(factory, sizes, a.target_node_ticks, a.reps)
+    if "2" in run:
+        print(
+            f"== 2. user leaf vs built-in AlwaysSuccess (costbt engine.tick_once; ns/node-tick, median of {a.reps}) =="
+        )
+        s2 = section_builtin(factory, sizes, a.target_node_ticks, a.reps)
+    if "3" in run:
+        print(f"== 3. one leaf's tick, ns per call (loop included; minimum of {max(a.reps, 7)} interleaved rounds) ==")
+        s3 = section_breakdown(factory, a.reps)
     out = RESULTS / f"bench-nodes-{time.strftime('%Y%m%d-%H%M%S')}.json"
     out.write_text(
         json.dumps(
@@ -672,11 +686,20 @@ def main() -> None:
             indent=1,
         )
     )
-    print(
-        f"worst py_trees/costbt {worst_pt:.1f}x (target >= {RATIO_TARGET:.0f}x: {verdict(worst_pt >= RATIO_TARGET)}); "
-        f"worst user/built-in {worst_user:.2f}x (target <= {USER_TARGET}x: {verdict(worst_user <= USER_TARGET)}); "
-        f"results in {out}"
-    )
+    summary = []
+    if s1:
+        worst_pt = min(r.extra["ratio"] for r in s1)
+        summary.append(
+            f"worst py_trees/costbt {worst_pt:.1f}x "
+            f"(target >= {RATIO_TARGET:.0f}x: {verdict(worst_pt >= RATIO_TARGET)})"
+        )
+    if s2:
+        base = next(iter(LEAF_VARIANTS))
+        worst_user = max(v["ratio"] for r in s2 for k, v in r.extra.items() if k != base)
+        summary.append(
+            f"worst user/built-in {worst_user:.2f}x (target <= {USER_TARGET}x: {verdict(worst_user <= USER_TARGET)})"
+        )
+    print("; ".join([*summary, f"results in {out}"]))
 
 
 if __name__ == "__main__":

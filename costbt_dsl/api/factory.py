@@ -62,6 +62,8 @@ class Factory:
         self._origin = "python"
         #: Warnings found while loading node packages (``NODE004``: an ID implemented twice).
         self.diagnostics: list[Diagnostic] = []
+        #: The ``register`` functions already run (module, name): a package loads once however it is named.
+        self.loaded_packages: set[tuple[str, str]] = set()
 
     # -- registering ---------------------------------------------------------------------------
     def register(
@@ -205,6 +207,7 @@ class Factory:
         other = Factory()
         other._registrations = dict(self._registrations)
         other.diagnostics = list(self.diagnostics)
+        other.loaded_packages = set(self.loaded_packages)
         return other
 
     def with_backend(self, backend: str, registrations: Iterable[Registration]) -> Factory:

@@ -42,14 +42,7 @@ import asyncio
 from collections.abc import Coroutine, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar, NoReturn
 
-from costbt_dsl.api.status import (
-    ASYNC_RESULTS,
-    CONDITION_RESULTS,
-    CONTROL_RESULTS,
-    STATEFUL_RESULTS,
-    SYNC_RESULTS,
-    NodeStatus,
-)
+from costbt_dsl.api.status import NodeStatus
 from costbt_dsl.api.user_errors import bad_result, user_error
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.ir.catalogue import PortSpec
@@ -73,6 +66,15 @@ __all__ = [
 
 _STATUSES: tuple[NodeStatus, ...] = tuple(NodeStatus)
 _MISSING: Any = object()
+# The members, as module globals: the result checks below compare identities first (the common case).
+_RUNNING_M = NodeStatus.RUNNING
+_SUCCESS_M = NodeStatus.SUCCESS
+_FAILURE_M = NodeStatus.FAILURE
+# Other results a kind accepts (plain ints from code that returns the engine's own statuses). Keys are
+# statuses only: True == 1 and False == 0 would collide with RUNNING and IDLE, and are tested first.
+SYNC_RESULTS: dict[object, int] = {SUCCESS: SUCCESS, FAILURE: FAILURE}
+STATEFUL_RESULTS: dict[object, int] = {SUCCESS: SUCCESS, FAILURE: FAILURE, RUNNING: RUNNING}
+CONTROL_RESULTS: dict[object, int] = {SUCCESS: SUCCESS, FAILURE: FAILURE, RUNNING: RUNNING, SKIPPED: SKIPPED}
 
 
 class TreeNode(rt.RuntimeNode):
@@ -169,6 +171,13 @@ class TreeNode(rt.RuntimeNode):
     def _bad(self, value: object, allowed: str) -> NoReturn:
         raise bad_result(self, value, allowed)
 
+    def _other(self, r: object, table: dict[object, int], allowed: str) -> int:
+        """The status of a result that is not a member returned by identity (a plain int), or the error."""
+        st = table.get(r) if type(r) is not bool else None
+        if st is None:
+            self._bad(r, allowed)
+        return st
+
     def _raised(self, exc: BaseException) -> NoReturn:
         err = user_error(self, exc)
         if err is exc:
@@ -194,9 +203,12 @@ class SyncActionNode(TreeNode, rt.ActionNode):
             r = self.tick()
         except Exception as exc:  # the user's code raised: located at their line
             self._raised(exc)
-        st = SUCCESS if r is True else FAILURE if r is False else SYNC_RESULTS.get(r)
-        if st is None:
-            self._bad(r, "SUCCESS or FAILURE")
+        if r is _SUCCESS_M or r is True:
+            st = SUCCESS
+        elif r is _FAILURE_M or r is False:
+            st = FAILURE
+        else:
+            st = self._other(r, SYNC_RESULTS, "SUCCESS or FAILURE")
         self.status = st
         return st
 
@@ -214,9 +226,12 @@ class ConditionNode(TreeNode, rt.ConditionNode):
             r = self.tick()
         except Exception as exc:
             self._raised(exc)
-        st = SUCCESS if r is True else FAILURE if r is False else CONDITION_RESULTS.get(r)
-        if st is None:
-            self._bad(r, "SUCCESS, FAILURE (or True/False)")
+        if r is True or r is _SUCCESS_M:
+            st = SUCCESS
+        elif r is False or r is _FAILURE_M:
+            st = FAILURE
+        else:
+            st = self._other(r, STATEFUL_RESULTS, "SUCCESS, FAILURE (or True/False)")
         self.status = st
         return st
 
@@ -252,9 +267,14 @@ class StatefulActionNode(TreeNode, rt.StatefulActionNode):
                 return prev
         except Exception as exc:
             self._raised(exc)
-        st = SUCCESS if r is True else FAILURE if r is False else STATEFUL_RESULTS.get(r)
-        if st is None:
-            self._bad(r, "RUNNING, SUCCESS or FAILURE")
+        if r is _RUNNING_M:
+            st = RUNNING
+        elif r is _SUCCESS_M or r is True:
+            st = SUCCESS
+        elif r is _FAILURE_M or r is False:
+            st = FAILURE
+        else:
+            st = self._other(r, STATEFUL_RESULTS, "RUNNING, SUCCESS or FAILURE")
         self.status = st
         return st
 
@@ -313,9 +333,12 @@ class AsyncActionNode(TreeNode, rt.ActionNode):
         if failure is not None:
             self._raised(failure)
         r = task.result()
-        st = SUCCESS if r is True else FAILURE if r is False else ASYNC_RESULTS.get(r)
-        if st is None:
-            self._bad(r, "SUCCESS or FAILURE (or True/False)")
+        if r is _SUCCESS_M or r is True:
+            st = SUCCESS
+        elif r is _FAILURE_M or r is False:
+            st = FAILURE
+        else:
+            st = self._other(r, SYNC_RESULTS, "SUCCESS or FAILURE (or True/False)")
         self.status = st
         return st
 
@@ -369,10 +392,7 @@ class _Parent(TreeNode):
             c.reset()
 
     def _result(self, r: object) -> int:
-        st = CONTROL_RESULTS.get(r) if r is not True and r is not False else None
-        if st is None:
-            self._bad(r, "RUNNING, SUCCESS, FAILURE or SKIPPED (never IDLE)")
-        return st
+        return self._other(r, CONTROL_RESULTS, "RUNNING, SUCCESS, FAILURE or SKIPPED (never IDLE)")
 
     def halt(self) -> None:
         """``on_halted``, then halt every RUNNING child and reset all; go IDLE."""

@@ -95,6 +95,10 @@ def _register_function(target: object, what: str, where: SourceSpan) -> Callable
 def _run(
     factory: Factory, register: Callable[[Factory], Any], origin: str, what: str, fallback: str
 ) -> list[Registration]:
+    key = (str(getattr(register, "__module__", "")), str(getattr(register, "__qualname__", id(register))))
+    if key in factory.loaded_packages:  # installed and named by --nodes too: once is enough
+        return []
+    factory.loaded_packages.add(key)
     before = dict(factory.registrations)
     try:
         with factory.registering_as(origin):
@@ -102,6 +106,16 @@ def _run(
     except Exception as exc:  # the package's own code raised
         raise _failure(what, exc, fallback) from None
     return [r for i, r in factory.registrations.items() if before.get(i) is not r]
+
+
+def _distribution_of(module_name: str) -> str:
+    """The name of the installed distribution that provides ``module_name`` (else its top-level package),
+    so that a package reads the same in ``costbt nodes`` whether it came by entry point or by ``--nodes``."""
+    from importlib.metadata import packages_distributions
+
+    top = module_name.partition(".")[0]
+    names = packages_distributions().get(top)
+    return names[0] if names else top
 
 
 def load_source(factory: Factory, source: str) -> list[Registration]:
@@ -134,7 +148,7 @@ def load_source(factory: Factory, source: str) -> list[Registration]:
         if attr and target is None:
             raise DiagnosticError([error("NODE001", f"{module_name} has no '{attr}'", SourceSpan(fallback, 1, 1))])
         register = _register_function(target, what, SourceSpan(fallback, 1, 1))
-        origin = module_name.partition(".")[0]
+        origin = _distribution_of(module_name)
     return _run(factory, register, origin, what, fallback)
 
 

@@ -12,11 +12,14 @@ from __future__ import annotations
 import inspect
 import os
 import sys
+import types
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from costbt_dsl.api.nodes import (
+    STATEFUL_RESULTS,
+    SYNC_RESULTS,
     AsyncActionNode,
     ConditionNode,
     ControlNode,
@@ -25,11 +28,14 @@ from costbt_dsl.api.nodes import (
     SyncActionNode,
     TreeNode,
 )
-from costbt_dsl.api.status import CONDITION_RESULTS, SYNC_RESULTS
+from costbt_dsl.api.status import NodeStatus
 from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
 from costbt_dsl.ir.catalogue import NodeSpec, PortSpec
 from costbt_dsl.ir.document import is_model_name, is_port_name
 from costbt_dsl.runtime.status import FAILURE, SUCCESS
+
+_SUCCESS_M = NodeStatus.SUCCESS
+_FAILURE_M = NodeStatus.FAILURE
 
 __all__ = ["KINDS", "Registration", "registration_for"]
 
@@ -145,37 +151,47 @@ def _ports_of(cls: type, given: Sequence[PortSpec] | None) -> Sequence[object]:
 
 
 class FunctionAction(SyncActionNode):
-    """A synchronous action registered as a function ``fn(node)``."""
+    """A synchronous action registered as a function ``fn(node)``.
+
+    Each registration's class gets its own copy of ``execute_tick`` with the function bound as the
+    default of ``function`` (:func:`bind_tick`): a local, not an attribute, on the tick path.
+    """
 
     function: Callable[[TreeNode], object]
 
-    def execute_tick(self) -> int:
+    def execute_tick(self, function: Callable[[TreeNode], object] | None = None) -> int:
         """Call the function with the node and check its result."""
         try:
-            r = self.function(self)  # type: ignore[misc, call-arg, arg-type]
+            r = function(self)  # type: ignore[misc]
         except Exception as exc:
             self._raised(exc)
-        st = SUCCESS if r is True else FAILURE if r is False else SYNC_RESULTS.get(r)
-        if st is None:
-            self._bad(r, "SUCCESS or FAILURE")
+        if r is _SUCCESS_M or r is True:
+            st = SUCCESS
+        elif r is _FAILURE_M or r is False:
+            st = FAILURE
+        else:
+            st = self._other(r, SYNC_RESULTS, "SUCCESS or FAILURE")
         self.status = st
         return st
 
 
 class FunctionCondition(ConditionNode):
-    """A condition registered as a function ``fn(node)`` (a status, or True/False)."""
+    """A condition registered as a function ``fn(node)`` (a status, or True/False); see :class:`FunctionAction`."""
 
     function: Callable[[TreeNode], object]
 
-    def execute_tick(self) -> int:
+    def execute_tick(self, function: Callable[[TreeNode], object] | None = None) -> int:
         """Call the function with the node and check its result."""
         try:
-            r = self.function(self)  # type: ignore[misc, call-arg, arg-type]
+            r = function(self)  # type: ignore[misc]
         except Exception as exc:
             self._raised(exc)
-        st = SUCCESS if r is True else FAILURE if r is False else CONDITION_RESULTS.get(r)
-        if st is None:
-            self._bad(r, "SUCCESS, FAILURE (or True/False)")
+        if r is True or r is _SUCCESS_M:
+            st = SUCCESS
+        elif r is False or r is _FAILURE_M:
+            st = FAILURE
+        else:
+            st = self._other(r, STATEFUL_RESULTS, "SUCCESS, FAILURE (or True/False)")
         self.status = st
         return st
 
@@ -188,6 +204,17 @@ class FunctionAsyncAction(AsyncActionNode):
     def coroutine(self) -> Any:
         """The function's coroutine for this activation."""
         return self.function(self)  # type: ignore[misc, call-arg, arg-type]
+
+
+def bind_tick(tick: Callable[..., int], function: object | None = None) -> Callable[..., int]:
+    """A copy of ``tick`` with a code object of its own (CPython's inline caches then see one class), and,
+    for a function wrapper, the user's ``function`` as the default of its ``function`` parameter."""
+    defaults = (function,) if function is not None else tick.__defaults__
+    clone = types.FunctionType(tick.__code__.replace(), tick.__globals__, tick.__name__, defaults, tick.__closure__)
+    clone.__qualname__ = tick.__qualname__
+    clone.__doc__ = tick.__doc__
+    clone.__module__ = tick.__module__
+    return clone
 
 
 def registration_for(
@@ -228,6 +255,7 @@ def registration_for(
         doc = description or target.description or _doc_line(target)
         base = target
         name = target.__name__
+        attrs["execute_tick"] = bind_tick(target.execute_tick)
     elif callable(target):
         kind = kind or "action"
         if kind not in ("action", "condition"):
@@ -244,6 +272,8 @@ def registration_for(
         else:
             base = FunctionCondition if kind == "condition" else FunctionAction
         attrs["function"] = staticmethod(target)  # type: ignore[arg-type]
+        if not is_async:
+            attrs["execute_tick"] = bind_tick(base.execute_tick, target)
         name = fn_name
     else:
         raise _fail("NODE002", f"{target!r} is neither a node class nor a function", where)

@@ -111,8 +111,8 @@ class Blackboard:
         self.storage[key] = created
         return created
 
-    def get(self, key: str, default: object = EMPTY) -> object:
-        """The value of ``key``, or ``default`` when the entry is missing or empty."""
+    def get(self, key: str, default: object = None) -> object:
+        """The value of ``key``, or ``default`` (None) when the entry is missing or empty, as ``dict.get``."""
         e = self.entry(key)
         if e is None or e.value is EMPTY:
             return default

@@ -82,10 +82,14 @@ class VirtualClock(Clock):
         return self._now
 
     def advance(self, dt: float) -> None:
-        """Move time forward by ``dt`` seconds (timers fire at the next :meth:`fire_due`)."""
+        """Move time forward by ``dt`` seconds (timers fire at the next :meth:`fire_due`).
+
+        Time is kept on a 1 ns grid, so that 80 ticks of 0.1 s read 8.0, not 7.999999999999…, in traces
+        and in the nodes that compare times.
+        """
         if dt < 0:
             raise ValueError("time cannot go backwards")
-        self._now += dt
+        self._now = round(self._now + dt, 9)
 
     def set(self, t: float) -> None:
         """Jump to time ``t`` (not earlier than now)."""

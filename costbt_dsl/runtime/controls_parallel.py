@@ -64,6 +64,8 @@ class ParallelNode(BuiltinControl):
         s_neg = s_raw < 0
         skipped = 0
         i = 0
+        if need_s > 0 and need_f > 0:  # the thresholds can only be met when a count changes
+            return self._tick_counting(need_s, need_f, s_neg)
         try:
             for tick in self._ticks:
                 if not done[i]:
@@ -88,6 +90,52 @@ class ParallelNode(BuiltinControl):
                     self._reset_all()
                     self.status = FAILURE
                     return FAILURE
+                i += 1
+        except BaseException:
+            if done is self._done:
+                self._successes = successes
+                self._failures = failures
+            raise
+        self._successes = successes
+        self._failures = failures
+        if skipped == n:
+            return SKIPPED
+        return RUNNING
+
+    def _tick_counting(self, need_s: int, need_f: int, s_neg: bool) -> int:
+        """The tick's loop when both thresholds are positive: exactly :meth:`execute_tick`'s, but the
+        thresholds are tested only after a child that did not return RUNNING (nothing else changes them)."""
+        n = self._n
+        done = self._done
+        successes = self._successes
+        failures = self._failures
+        skipped = 0
+        i = 0
+        try:
+            for tick in self._ticks:
+                if not done[i]:
+                    st = tick()
+                    if st != RUNNING:
+                        if st == SUCCESS:
+                            done[i] = True
+                            successes += 1
+                        elif st == FAILURE:
+                            done[i] = True
+                            failures += 1
+                        elif st == SKIPPED:
+                            skipped += 1
+                        else:
+                            raise self._bad_status(i, st)
+                        if successes >= need_s or (s_neg and successes + skipped >= need_s):
+                            self.clear()
+                            self._reset_all()
+                            self.status = SUCCESS
+                            return SUCCESS
+                        if n - failures < need_s or failures == need_f:
+                            self.clear()
+                            self._reset_all()
+                            self.status = FAILURE
+                            return FAILURE
                 i += 1
         except BaseException:
             if done is self._done:

@@ -67,7 +67,10 @@ def _unknown(ctx: Context, node: Node) -> Diagnostic:
         return error("BT103", f"{nid} is the BT.CPP v3 name of {new}; write <{new}> in a v4 file", node.span)
     hint = did_you_mean(nid, ctx.catalogue)
     if not hint:
-        hint = ": declare it in <TreeNodesModel>, or pass --allow-unknown to accept unknown leaves"
+        hint = (
+            ": implement it in Python and load it (--nodes PKG_OR_FILE, or an installed node package), "
+            "declare it in <TreeNodesModel>, or pass --allow-unknown to accept unknown leaves"
+        )
     return error("BT103", f"unknown node type '{nid}'{hint}", node.span)
 
 

@@ -80,7 +80,9 @@ def base_python() -> Path:
 
 def clean_env(tmp_path: Path, venv: Path | None = None) -> dict[str, str]:
     """The environment of the commands: no trace of the project's venv or PYTHONPATH, autoload on."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV", "COSTBT_", "CONDA"))}
+    env = {
+        k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "PYTEST", "VIRTUAL_ENV", "COSTBT_", "CONDA"))
+    }
     venv_bin = os.path.join(sys.prefix, "bin")
     path = [p for p in env.get("PATH", "").split(os.pathsep) if p and os.path.abspath(p) != venv_bin]
     if venv is not None:
@@ -222,18 +224,32 @@ def test_example_node_package_in_a_fresh_venv(tmp_path: Path) -> None:
     no_autoload = {**env, "COSTBT_AUTOLOAD_NODES": "0"}
     off = sh([costbt, "nodes"], cwd=work, env=no_autoload, timeout=RUN_TIMEOUT, what="nodes, no autoload").stdout
     assert DISTRIBUTION not in off and "NavigateTo" not in off, off
+    # named by module as well as installed: loaded once, and shown under the distribution's name either way
+    named = sh(
+        [costbt, "nodes", "--nodes", "costbt_example_nodes.nodes"], cwd=work, env=env, timeout=RUN_TIMEOUT, what="named"
+    ).stdout
+    assert [r.split()[3] for r in named.splitlines() if r.split()[0] == "Dock"] == [DISTRIBUTION], named
+    named = sh(
+        [costbt, "nodes", "--nodes", "costbt_example_nodes.nodes"],
+        cwd=work,
+        env=no_autoload,
+        timeout=RUN_TIMEOUT,
+        what="named, no autoload",
+    ).stdout
+    assert [r.split()[3] for r in named.splitlines() if r.split()[0] == "Dock"] == [DISTRIBUTION], named
 
     # 5. The example's own tests, against the installed package.
     tests = example / "tests"
     result = sh(
-        [vpython, "-m", "pytest", "-p", "no:cacheprovider", tests],
+        [vpython, "-m", "pytest", "-p", "no:cacheprovider", "-o", "addopts=", "-q", tests],
         cwd=work,
         env=env,
         timeout=RUN_TIMEOUT,
         what="the example's tests",
     )
-    summary = result.stdout.strip().splitlines()[-1]
-    assert re.search(r"\b\d+ passed\b", summary) and "failed" not in summary and "error" not in summary, result.stdout
+    # the exit status says they passed (sh checks it); the count says they ran
+    found = re.search(r"\b(\d+) passed\b", result.stdout)
+    assert found and int(found.group(1)) > 20 and " failed" not in result.stdout, result.stdout
 
     elapsed = time.monotonic() - started
     # Passed: free the ~300 MB now (pytest keeps the last runs' tmp_path); a failure keeps them to look at.

@@ -7,7 +7,7 @@ from costbt_dsl.runtime.blackboard import EMPTY, Blackboard
 
 def test_local_set_get_and_seq() -> None:
     bb = Blackboard()
-    assert bb.get("x") is EMPTY
+    assert bb.get("x") is None
     e = bb.set("x", 1)
     bb.set("x", 2)
     assert bb.get("x") == 2 and e.seq == 2
@@ -42,7 +42,7 @@ def test_isolated_by_default() -> None:
     parent = Blackboard()
     parent.set("x", 1)
     child = parent.child()
-    assert child.get("x") is EMPTY
+    assert child.get("x") is None
     child.set("x", 2)
     assert parent.get("x") == 1
 
@@ -52,11 +52,11 @@ def test_autoremap_skips_private_keys() -> None:
     parent.set("x", 1)
     parent.set("_p", 1)
     child = parent.child(autoremap=True)
-    assert child.get("x") == 1 and child.get("_p") is EMPTY
+    assert child.get("x") == 1 and child.get("_p") is None
     child.set("y", 3)  # created in the parent through autoremap
     assert parent.get("y") == 3
     child.set("_q", 4)  # private: stays local
-    assert parent.get("_q") is EMPTY and child.get("_q") == 4
+    assert parent.get("_q") is None and child.get("_q") == 4
 
 
 def test_at_key_addresses_root_from_any_depth() -> None:
@@ -64,7 +64,7 @@ def test_at_key_addresses_root_from_any_depth() -> None:
     deep = root.child().child()
     deep.set("@g", 7)
     assert root.get("g") == 7 and deep.get("@g") == 7
-    assert deep.unset("@g") and root.get("g") is EMPTY
+    assert deep.unset("@g") and root.get("g") is None
 
 
 def test_snapshot_reports_empty_as_none() -> None:

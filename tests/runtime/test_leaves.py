@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 
 from costbt_dsl.compile.lower import LoweringError
-from costbt_dsl.runtime.blackboard import EMPTY, Blackboard
+from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.engine import Tree
 from costbt_dsl.runtime.node import NodeRuntimeError
@@ -222,7 +222,7 @@ def test_set_blackboard_source_never_written_fails(mode: str) -> None:
     bb = Blackboard()
     tree, rec = build(node("SetBlackboard", output_key="dst", value="{src}"), blackboard=bb)
     assert rec.tick(tree, mode) == ("FAILURE", ["SetBlackboard:FAILURE"], [])
-    assert bb.get("dst") is EMPTY
+    assert bb.get("dst") is None
 
 
 def test_set_blackboard_missing_source_entry_raises() -> None:

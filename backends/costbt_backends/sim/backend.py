@@ -43,13 +43,7 @@ if TYPE_CHECKING:
 
 
 class SimClock(VirtualClock):
-    """A virtual clock whose time is kept on a 1 ns grid, so that 80 ticks of 0.1 s read 8.0, not 7.99…."""
-
-    def advance(self, dt: float) -> None:
-        """Move time forward by ``dt`` seconds, rounded to the nanosecond."""
-        if dt < 0:
-            raise ValueError("time cannot go backwards")
-        self._now = round(self._now + dt, 9)
+    """The sim's clock: a :class:`~costbt_dsl.runtime.clock.VirtualClock` (on its 1 ns grid)."""
 
 
 @dataclass
