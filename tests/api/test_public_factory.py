@@ -367,3 +367,32 @@ def test_a_bad_document_raises_every_diagnostic_at_once() -> None:
         Factory().create_tree_from_text(xml("<AlwaysSuccess/>"), main_tree="Other")
     with pytest.raises(DiagnosticError, match="unknown syntax"):
         Factory().create_tree_from_text("x", syntax="json")
+
+
+def test_a_compiled_graph_json_builds_the_same_tree(tmp_path: Path) -> None:
+    source = tmp_path / "cell.xml"
+    source.write_text(xml('<Sequence><Measure count="2" reading="{r}"/><Measure count="{n}"/></Sequence>'))
+    nodes = tmp_path / "measure_nodes.py"
+    write(
+        nodes,
+        """
+        from costbt_dsl import InputPort, NodeStatus, OutputPort
+
+        def register(factory):
+            @factory.action("Measure", ports=[InputPort("count", int), OutputPort("reading")])
+            def measure(node):
+                node.set_output("reading", node.get_input("count") * 10)
+                return NodeStatus.SUCCESS
+        """,
+    )
+    done = subprocess.run(
+        [COSTBT, "compile", str(source), "--nodes", str(nodes), "-o", str(tmp_path)], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    factory = Factory()
+    factory.load_nodes(str(nodes))
+    results = []
+    for path in (source, tmp_path / "cell.graph.json"):
+        tree = factory.create_tree(path, blackboard={"n": 3})
+        results.append((tree.tick_once(), tree.blackboard.get("r"), [n.path for n in tree.nodes]))
+    assert results[0] == results[1] and results[0][:2] == (NodeStatus.SUCCESS, 20)
