@@ -93,7 +93,10 @@ def test_load_nodes_by_module_name() -> None:
     f = Factory()
     f.load_nodes("costbt_example_nodes.nodes")
     assert set(NODE_IDS) <= set(f.registrations)
-    assert {f.registrations[i].origin for i in NODE_IDS} == {"costbt_example_nodes"}
+    # named by module, the origin is still the distribution's name when it is installed
+    installed = any(ep.value.startswith("costbt_example_nodes") for ep in entry_points(group="costbt_dsl.nodes"))
+    expected = DISTRIBUTION if installed else "costbt_example_nodes"
+    assert {f.registrations[i].origin for i in NODE_IDS} == {expected}
 
 
 # -- BatteryOk -------------------------------------------------------------------------------------
