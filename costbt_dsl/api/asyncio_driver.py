@@ -15,7 +15,11 @@ that is built puts an :class:`AsyncDriver` into its tree's context. From then on
 A halt cancels the task (``task.cancel()``, once) and awaits its clean-up: with an owned loop at
 once, until the coroutine has finished or for at most ``halt_timeout`` seconds (under a virtual clock,
 until it waits for time, which cannot pass during a halt); with a joined loop before the ``*_async``
-call returns.
+call returns. An exception raised by the clean-up is raised by the halt (or by that call).
+
+A tree keeps to the loop its async actions run on: ticking with the sync methods while tasks run on
+the caller's loop, or with the ``*_async`` methods while they run on the tree's own loop, is a
+clear ``RuntimeError`` (:meth:`AsyncDriver.check_loop`) rather than a task that never progresses.
 """
 
 from __future__ import annotations
@@ -69,9 +73,11 @@ class AsyncDriver:
         self.halt_timeout = halt_timeout
         self._own: ClockLoop | None = None
         self._wake: asyncio.Event | None = None
-        #: Cancelled tasks of a joined loop, awaited by the tree's ``*_async`` methods.
-        self.cancelled: set[asyncio.Task[Any]] = set()
+        #: Cancelled tasks of a joined loop (with their nodes), awaited by the tree's ``*_async`` methods.
+        self.cancelled: dict[asyncio.Task[Any], Any] = {}
         self.tasks: set[asyncio.Task[Any]] = set()
+        #: The loop the running tasks are on (None: none runs).
+        self.tasks_loop: asyncio.AbstractEventLoop | None = None
 
     @classmethod
     def of(cls, ctx: TreeContext) -> AsyncDriver:
@@ -98,17 +104,34 @@ class AsyncDriver:
         On the owned loop the coroutine runs at once up to its first ``await`` that waits (so an
         ``asyncio.sleep(2)`` started at t = 0 ends at t = 2); on a joined loop, when the caller awaits.
         """
-        task = self.loop().create_task(coro)
+        loop = self.loop()
+        task = loop.create_task(coro)
         self.tasks.add(task)
+        self.tasks_loop = loop
         task.add_done_callback(self._done)
         self.pump()
         return task
 
     def _done(self, task: asyncio.Task[Any]) -> None:
         self.tasks.discard(task)
+        if not self.tasks:
+            self.tasks_loop = None
         self.ctx.emit_wakeup()
         if self._wake is not None:
             self._wake.set()
+
+    def check_loop(self) -> None:
+        """Refuse an ``*_async`` tick while the running async actions are on another loop (the tree's own).
+
+        Raises:
+            RuntimeError: the tick would leave the running tasks without a loop that runs them.
+        """
+        if self.tasks and self.tasks_loop is not None and self.tasks_loop is not running_loop():
+            where = "the tree's own loop" if self.tasks_loop is self._own else "another event loop"
+            raise RuntimeError(
+                f"this tree's async actions run on {where}: keep to one way of ticking it "
+                "(the sync methods, or the *_async methods inside one running loop)"
+            )
 
     def pump(self) -> None:
         """Run the owned loop until nothing is ready (timers due by the clock fire); never blocks."""
@@ -135,17 +158,17 @@ class AsyncDriver:
 
         loop.run_until_complete(sleep())
 
-    def cancel(self, task: asyncio.Task[Any]) -> None:
-        """Cancel ``task`` once and await its clean-up as the module docstring says."""
+    def cancel(self, task: asyncio.Task[Any], node: Any = None) -> None:
+        """Cancel ``task`` (of ``node``) once and await its clean-up as the module docstring says."""
         if task.done():
             return
         task.cancel()
-        if running_loop() is not None:  # joined: the *_async call awaits it
-            self.cancelled.add(task)
+        if task.get_loop() is not self._own:  # joined: the *_async call awaits it
+            self.cancelled[task] = node
             return
         loop = self._own
-        if loop is None or loop.is_closed():
-            return
+        if loop is None or loop.is_closed() or loop.is_running() or running_loop() is not None:
+            return  # the owned loop cannot run now (inside another loop): cancelled, not awaited
         if isinstance(self.ctx.clock, VirtualClock):
             self.pump()
             return
@@ -156,21 +179,39 @@ class AsyncDriver:
         loop.run_until_complete(settle())
 
     async def settle_cancelled(self) -> None:
-        """Await the clean-up of tasks cancelled while joined (at most ``halt_timeout`` seconds)."""
-        if self.cancelled:
-            pending = list(self.cancelled)
-            self.cancelled.clear()
-            await asyncio.wait(pending, timeout=self.halt_timeout)
+        """Await the clean-up of tasks cancelled while joined (at most ``halt_timeout`` seconds).
+
+        Raises:
+            NodeRuntimeError: a clean-up raised (the first one; located at the user's line).
+        """
+        if not self.cancelled:
+            return
+        pending = dict(self.cancelled)
+        self.cancelled.clear()
+        await asyncio.wait(list(pending), timeout=self.halt_timeout)
+        for task, node in pending.items():
+            if task.done() and not task.cancelled() and task.exception() is not None:
+                from costbt_dsl.api.user_errors import user_error
+
+                raise user_error(node, task.exception()) from task.exception()  # type: ignore[arg-type]
 
     def close(self) -> None:
-        """Cancel what still runs on the owned loop, let it clean up, close the loop."""
+        """Cancel what still runs on the owned loop, let it clean up, close the loop.
+
+        Inside another running loop the owned loop cannot run: its tasks are cancelled without
+        waiting for their clean-up, and it is closed all the same.
+        """
         loop = self._own
-        if loop is None or loop.is_closed():
+        if loop is None or loop.is_closed() or loop.is_running():
             return
-        if running_loop() is None and not loop.is_running():
-            for task in list(self.tasks):
-                if task.get_loop() is loop:
-                    self.cancel(task)
+        own = [task for task in self.tasks if task.get_loop() is loop]
+        if running_loop() is None:
+            for task in own:
+                self.cancel(task)
             self.pump()
             loop.run_until_complete(loop.shutdown_asyncgens())
-            loop.close()
+        else:
+            for task in own:
+                task.cancel()
+        self.tasks.difference_update(own)
+        loop.close()

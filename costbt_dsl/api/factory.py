@@ -20,6 +20,7 @@ Python wins over a ``<TreeNodesModel>`` entry of the same ID. Every problem is r
 
 from __future__ import annotations
 
+import io
 import os
 from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import replace
@@ -39,6 +40,20 @@ if TYPE_CHECKING:
     from costbt_dsl.runtime.node import RuntimeNode
 
 __all__ = ["Factory"]
+
+#: The methods an observer has (at least one of them).
+_OBSERVER_METHODS = (
+    "on_leaf",
+    "on_halt",
+    "on_status",
+    "on_tick",
+    "on_root",
+    "on_halt_tree",
+    "on_blackboard",
+    "on_error",
+    "on_end",
+    "on_event",
+)
 
 F = TypeVar("F", bound=Callable[..., Any])
 _SYNTAXES = ("xml", "yaml", "cbt")
@@ -86,7 +101,7 @@ class Factory:
             kind: for a function, ``action`` (default) or ``condition``; for a class it is checked.
             ports: the ports (default: the class's ``provided_ports``).
             description: shown by ``costbt nodes`` and in the palette (default: the docstring's first line).
-            params: keyword arguments passed to every instance's ``setup(**params)``.
+            params: for a class, keyword arguments passed to every instance's ``setup(**params)``.
             replace: replace an earlier registration of the same ID instead of refusing it.
 
         Raises:
@@ -116,28 +131,18 @@ class Factory:
 
     @overload
     def action(
-        self,
-        id: str | None = None,
-        *,
-        ports: Sequence[PortSpec] = (),
-        description: str | None = None,
-        params: Mapping[str, Any] | None = None,
+        self, id: str | None = None, *, ports: Sequence[PortSpec] = (), description: str | None = None
     ) -> Callable[[F], F]: ...
 
     def action(
-        self,
-        id: str | F | None = None,
-        *,
-        ports: Sequence[PortSpec] = (),
-        description: str | None = None,
-        params: Mapping[str, Any] | None = None,
+        self, id: str | F | None = None, *, ports: Sequence[PortSpec] = (), description: str | None = None
     ) -> F | Callable[[F], F]:
         """Decorator: register a function ``fn(node)`` (or ``async def``) as an action.
 
         ``@factory.action`` uses the function's name as the ID; ``@factory.action("Say", ports=[...])``
         names it. The function is returned unchanged.
         """
-        return self._function_decorator("action", id, ports, description, params)
+        return self._function_decorator("action", id, ports, description)
 
     @overload
     def condition(self, id: F) -> F: ...
@@ -151,7 +156,7 @@ class Factory:
         self, id: str | F | None = None, *, ports: Sequence[PortSpec] = (), description: str | None = None
     ) -> F | Callable[[F], F]:
         """Decorator: register a function ``fn(node)`` returning a status or a bool as a condition."""
-        return self._function_decorator("condition", id, ports, description, None)
+        return self._function_decorator("condition", id, ports, description)
 
     def _function_decorator(
         self,
@@ -159,7 +164,6 @@ class Factory:
         id: str | Callable[..., Any] | None,
         ports: Sequence[PortSpec],
         description: str | None,
-        params: Mapping[str, Any] | None,
     ) -> Any:
         if callable(id):  # used bare: @factory.action
             self.register(id, kind=kind)
@@ -167,7 +171,7 @@ class Factory:
         name = id
 
         def decorate(fn: F) -> F:
-            self.register(fn, name, kind=kind, ports=list(ports), description=description, params=params)
+            self.register(fn, name, kind=kind, ports=list(ports), description=description)
             return fn
 
         return decorate
@@ -326,16 +330,21 @@ class Factory:
             bb = Blackboard()
             for key, value in blackboard.items():
                 bb.set(key, value)
+        from costbt_dsl.runtime.trace import TraceWriter
+
         given = list(observers)
+        for o in given:
+            if not any(callable(getattr(o, m, None)) for m in _OBSERVER_METHODS):
+                raise TypeError(f"{o!r} is not an observer: subclass costbt_dsl.Observer and override what you need")
+        writer: TraceWriter | None = None
+        if trace is not None:  # into memory until the tree is built: a tree that fails leaves the file alone
+            into = io.StringIO() if isinstance(trace, str | os.PathLike) else trace
+            writer = TraceWriter(into, loaded.main_tree or "", "python", "once")
+            given.append(writer)
+        engine = self.build(loaded, clock=clock or WallClock(), blackboard=bb, observers=given)
         owned: list[IO[str]] = []
-        if trace is not None:
-            given.append(self._trace_writer(trace, loaded.main_tree or "", owned))
-        try:
-            engine = self.build(loaded, clock=clock or WallClock(), blackboard=bb, observers=given)
-        except BaseException:
-            for stream in owned:
-                stream.close()
-            raise
+        if writer is not None and isinstance(trace, str | os.PathLike):
+            owned.append(self._open_trace(os.fspath(trace), writer))
         return Tree(engine, loaded, run_fanout(given), owned)
 
     def create_tree_from_text(self, text: str, syntax: str = "xml", *, path: str = "<text>", **options: Any) -> Tree:
@@ -393,24 +402,21 @@ class Factory:
         return loaded
 
     @staticmethod
-    def _trace_writer(trace: str | os.PathLike[str] | IO[str], tree_id: str, owned: list[IO[str]]) -> object:
-        from costbt_dsl.runtime.trace import TraceWriter
-
-        if isinstance(trace, str | os.PathLike):
-            path = os.fspath(trace)
-            folder = os.path.dirname(path)
-            try:
-                if folder:
-                    os.makedirs(folder, exist_ok=True)
-                stream: IO[str] = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by Tree.close
-            except OSError as exc:
-                raise DiagnosticError(
-                    [error("RUN002", f"cannot write the trace: {exc}", SourceSpan(path, 1, 1))]
-                ) from None
-            owned.append(stream)
-        else:
-            stream = trace
-        return TraceWriter(stream, tree_id, "python", "once")
+    def _open_trace(path: str, writer: object) -> IO[str]:
+        """Open ``path`` (folders made) for ``writer`` and write what it buffered (its ``start`` line)."""
+        buffered = writer.stream  # type: ignore[attr-defined]
+        folder = os.path.dirname(path)
+        try:
+            if folder:
+                os.makedirs(folder, exist_ok=True)
+            stream: IO[str] = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by Tree.close
+        except OSError as exc:
+            problem = error("RUN002", f"cannot write the trace: {exc}", SourceSpan(path, 1, 1))
+            raise DiagnosticError([problem]) from None
+        stream.write(buffered.getvalue())
+        stream.flush()
+        writer.stream = stream  # type: ignore[attr-defined]
+        return stream
 
     def __repr__(self) -> str:
         return f"<Factory {len(self._registrations)} registered>"

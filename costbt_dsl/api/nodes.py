@@ -171,9 +171,20 @@ class TreeNode(rt.RuntimeNode):
     def _bad(self, value: object, allowed: str) -> NoReturn:
         raise bad_result(self, value, allowed)
 
-    def _other(self, r: object, table: dict[object, int], allowed: str) -> int:
-        """The status of a result that is not a member returned by identity (a plain int), or the error."""
-        st = table.get(r) if type(r) is not bool else None
+    def _other(self, r: object, table: dict[object, int], allowed: str, booleans: bool = True) -> int:
+        """The status of a result that is not a member returned by identity, or the error.
+
+        A plain int (the engine's own statuses) is looked up in ``table``; with ``booleans`` a bool-like
+        value that is not an int (``numpy.bool_``: ``return np.linalg.norm(v) < 1.0``) is SUCCESS/FAILURE.
+        """
+        st: int | None = None
+        if isinstance(r, int):
+            if not isinstance(r, bool):
+                st = table.get(r)
+            elif booleans:
+                st = SUCCESS if r else FAILURE
+        elif booleans and type(r).__name__ in ("bool_", "bool"):  # numpy.bool_ (named "bool" in numpy 2)
+            st = SUCCESS if r else FAILURE
         if st is None:
             self._bad(r, allowed)
         return st
@@ -231,7 +242,7 @@ class ConditionNode(TreeNode, rt.ConditionNode):
         elif r is False or r is _FAILURE_M:
             st = FAILURE
         else:
-            st = self._other(r, STATEFUL_RESULTS, "SUCCESS, FAILURE (or True/False)")
+            st = self._other(r, STATEFUL_RESULTS, "SUCCESS, FAILURE, RUNNING (or True/False)")
         self.status = st
         return st
 
@@ -326,9 +337,11 @@ class AsyncActionNode(TreeNode, rt.ActionNode):
         if task is None or not task.done():
             return RUNNING
         self._task = None
-        if task.cancelled():
-            self.status = FAILURE
-            return FAILURE
+        if task.cancelled():  # not by a halt (that forgets the task): its loop ended, or someone cancelled it
+            self.status = IDLE
+            raise self.fail(
+                f"the task of async action '{self.name}' was cancelled outside the tree (did its event loop end?)"
+            )
         failure = task.exception()
         if failure is not None:
             self._raised(failure)
@@ -343,16 +356,24 @@ class AsyncActionNode(TreeNode, rt.ActionNode):
         return st
 
     def halt(self) -> None:
-        """Cancel the task (once) and await its clean-up; go IDLE."""
+        """Cancel the task (once) and await its clean-up; go IDLE.
+
+        An exception the coroutine raised (before the halt, or in its clean-up) is raised here, as
+        BT.CPP's threaded action rethrows it, instead of being lost.
+        """
         task = self._task
         self._task = None
         self.status = IDLE
-        if task is not None and not task.done():
+        if task is None:
+            return
+        if not task.done():
             from costbt_dsl.api.asyncio_driver import AsyncDriver
 
-            AsyncDriver.of(self.ctx).cancel(task)
-            if task.done() and not task.cancelled() and task.exception() is not None:
-                self._raised(task.exception())  # type: ignore[arg-type]
+            AsyncDriver.of(self.ctx).cancel(task, self)
+        if task.done() and not task.cancelled():
+            failure = task.exception()
+            if failure is not None:
+                self._raised(failure)
 
 
 # ------------------------------------------------------------------------------------------
@@ -392,7 +413,7 @@ class _Parent(TreeNode):
             c.reset()
 
     def _result(self, r: object) -> int:
-        return self._other(r, CONTROL_RESULTS, "RUNNING, SUCCESS, FAILURE or SKIPPED (never IDLE)")
+        return self._other(r, CONTROL_RESULTS, "RUNNING, SUCCESS, FAILURE or SKIPPED (never IDLE)", booleans=False)
 
     def halt(self) -> None:
         """``on_halted``, then halt every RUNNING child and reset all; go IDLE."""

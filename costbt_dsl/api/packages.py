@@ -47,10 +47,10 @@ def _where(exc: BaseException, fallback: str) -> SourceSpan:
     if isinstance(exc, SyntaxError) and exc.filename:
         return SourceSpan(exc.filename, exc.lineno or 1, exc.offset or 1)
     frames = traceback.extract_tb(exc.__traceback__)
-    here = os.path.dirname(os.path.abspath(__file__))
+    costbt = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
     for frame in reversed(frames):
         name = frame.filename
-        if not name.startswith("<") and not os.path.abspath(name).startswith(here):
+        if not name.startswith("<") and not os.path.abspath(name).startswith(costbt):
             if "importlib" not in name:
                 return SourceSpan(name, frame.lineno or 1, 1)
     return SourceSpan(fallback, 1, 1)
@@ -75,6 +75,9 @@ def _import_file(path: str) -> ModuleType:
         raise ImportError(f"{path} is not a Python file")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
+    folder = os.path.dirname(real)
+    if folder not in sys.path:  # its own imports find the modules beside it, as when run as a script
+        sys.path.insert(0, folder)
     try:
         spec.loader.exec_module(module)
     except BaseException:
@@ -95,7 +98,11 @@ def _register_function(target: object, what: str, where: SourceSpan) -> Callable
 def _run(
     factory: Factory, register: Callable[[Factory], Any], origin: str, what: str, fallback: str
 ) -> list[Registration]:
-    key = (str(getattr(register, "__module__", "")), str(getattr(register, "__qualname__", id(register))))
+    code = getattr(register, "__code__", None)
+    if code is not None:  # the same function however the package was reached (file, module, entry point)
+        key = (os.path.realpath(code.co_filename), str(code.co_firstlineno))
+    else:
+        key = (str(getattr(register, "__module__", "")), str(getattr(register, "__qualname__", id(register))))
     if key in factory.loaded_packages:  # installed and named by --nodes too: once is enough
         return []
     factory.loaded_packages.add(key)

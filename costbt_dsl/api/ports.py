@@ -76,7 +76,7 @@ def default_text(value: object) -> str | None:
     Strings are kept as they are (``"{key}"`` is a blackboard reference); booleans are written
     ``true``/``false``, numbers with ``repr``, statuses by name.
     """
-    if value is NO_DEFAULT:
+    if value is NO_DEFAULT or value is None:  # None: no default (read it with get_input(name, None))
         return None
     if isinstance(value, bool):
         return "true" if value else "false"

@@ -116,7 +116,12 @@ def _kind_of(cls: type) -> str | None:
 
 
 def _doc_line(obj: object) -> str:
-    own = obj.__dict__.get("__doc__") if isinstance(obj, type) else getattr(obj, "__doc__", None)
+    if isinstance(obj, type):
+        own = obj.__dict__.get("__doc__")
+    elif isinstance(obj, types.FunctionType | types.MethodType):
+        own = obj.__doc__
+    else:  # a partial or a callable object: their class's docstring is not theirs
+        own = None
     doc = inspect.cleandoc(own) if isinstance(own, str) else ""  # a class's own, never its base's
     return doc.strip().splitlines()[0] if doc.strip() else ""
 
@@ -132,7 +137,7 @@ def check_ports(node_id: str, ports: Sequence[object], where: SourceSpan | None)
                 f"'{node_id}': {p!r} is not a port; declare ports with InputPort, OutputPort or BidirectionalPort",
                 where,
             )
-        if not is_port_name(p.name) or p.name in _RESERVED_PORTS:
+        if not isinstance(p.name, str) or not is_port_name(p.name) or p.name in _RESERVED_PORTS:
             raise _fail("NODE003", f"'{node_id}': '{p.name}' is not a valid port name", where)
         if p.name in seen:
             raise _fail("NODE003", f"'{node_id}': the port '{p.name}' is declared twice", where)
@@ -191,7 +196,7 @@ class FunctionCondition(ConditionNode):
         elif r is False or r is _FAILURE_M:
             st = FAILURE
         else:
-            st = self._other(r, STATEFUL_RESULTS, "SUCCESS, FAILURE (or True/False)")
+            st = self._other(r, STATEFUL_RESULTS, "SUCCESS, FAILURE, RUNNING (or True/False)")
         self.status = st
         return st
 
@@ -204,6 +209,21 @@ class FunctionAsyncAction(AsyncActionNode):
     def coroutine(self) -> Any:
         """The function's coroutine for this activation."""
         return self.function(self)  # type: ignore[misc, call-arg, arg-type]
+
+
+def _check_params(cls: type, params: dict[str, Any], where: SourceSpan | None) -> None:
+    """``setup(**params)`` must accept the registration's ``params`` (and need no others): NODE002."""
+    try:
+        signature = inspect.signature(cls.setup)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        return
+    try:
+        signature.bind(None, **params)
+    except TypeError as exc:
+        given = ", ".join(sorted(params)) or "none"
+        raise _fail(
+            "NODE002", f"{cls.__qualname__}.setup{signature} does not take the params given ({given}): {exc}", where
+        ) from None
 
 
 def bind_tick(tick: Callable[..., int], function: object | None = None) -> Callable[..., int]:
@@ -256,15 +276,23 @@ def registration_for(
         base = target
         name = target.__name__
         attrs["execute_tick"] = bind_tick(target.execute_tick)
+        _check_params(target, dict(params or {}), where)
     elif callable(target):
+        if params:
+            raise _fail(
+                "NODE002", "params are for node classes' setup(); a function can close over what it needs", where
+            )
         kind = kind or "action"
         if kind not in ("action", "condition"):
             raise _fail("NODE002", f"a function can be an action or a condition, not a {kind}", where)
-        fn_name = getattr(target, "__name__", "function")
+        fn_name = getattr(target, "__name__", None) or type(target).__name__  # a callable object: its class
         nid = node_id or fn_name
         declared = list(ports or ())
         doc = description or _doc_line(target)
-        is_async = inspect.iscoroutinefunction(inspect.unwrap(target))  # type: ignore[arg-type]
+        unwrapped = inspect.unwrap(target)  # type: ignore[arg-type]
+        is_async = inspect.iscoroutinefunction(unwrapped) or inspect.iscoroutinefunction(
+            getattr(unwrapped, "__call__", None)  # noqa: B004 - an object with an async __call__
+        )
         if is_async:
             if kind != "action":
                 raise _fail("NODE002", f"'{nid}': an async function can only be an action", where)

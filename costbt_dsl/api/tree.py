@@ -16,6 +16,7 @@ from collections.abc import Iterable
 from types import TracebackType
 from typing import IO, TYPE_CHECKING
 
+from costbt_dsl.api.asyncio_driver import running_loop
 from costbt_dsl.api.status import NodeStatus
 from costbt_dsl.runtime import runner
 from costbt_dsl.runtime.blackboard import Blackboard
@@ -128,6 +129,10 @@ class Tree:
         self.status = NodeStatus.IDLE
         self._owned = list(owned)
         self._closed = False
+        from costbt_dsl.api.nodes import AsyncActionNode
+
+        #: True when the tree has asyncio actions (the sync tick methods then refuse a running loop).
+        self.has_async = any(isinstance(n, AsyncActionNode) for n in engine.nodes)
         if observer is not None:
             engine.ctx.events = observer.on_event
 
@@ -157,6 +162,18 @@ class Tree:
         return self.engine.node_by_path(path)
 
     # -- ticking -----------------------------------------------------------------------------
+    def _check_sync(self) -> None:
+        if self.has_async and running_loop() is not None:
+            raise RuntimeError(
+                "this tree has async actions and an event loop is running in this thread: "
+                "use the *_async methods inside it (await tree.tick_once_async(), tick_while_running_async())"
+            )
+
+    def _check_async(self) -> None:
+        driver = self.engine.ctx.async_driver
+        if driver is not None:
+            driver.check_loop()
+
     def _root_tick(self, once: bool) -> NodeStatus:
         if self._closed:
             raise RuntimeError("the tree is closed")
@@ -177,10 +194,12 @@ class Tree:
 
     def tick_once(self) -> NodeStatus:
         """BT.CPP's ``tickOnce``: tick the root, again at once while RUNNING and a node asked to be woken."""
+        self._check_sync()
         return self._root_tick(True)
 
     def tick_exactly_once(self) -> NodeStatus:
         """BT.CPP's ``tickExactlyOnce``: exactly one tick of the root."""
+        self._check_sync()
         return self._root_tick(False)
 
     def tick_while_running(self, period: float = 0.01) -> NodeStatus:
@@ -200,6 +219,9 @@ class Tree:
         if isinstance(clock, VirtualClock):
             clock.advance(period)
             return
+        deadline = clock.next_deadline()  # a Sleep, Delay or Timeout wakes the tree early (BT.CPP's wake-up)
+        if deadline is not None:
+            period = max(0.0, min(period, deadline - clock.now()))
         driver = self.engine.ctx.async_driver
         if driver is not None and driver.tasks:
             driver.wait(period)
@@ -214,15 +236,17 @@ class Tree:
 
     async def tick_once_async(self) -> NodeStatus:
         """:meth:`tick_once` inside a running event loop: async actions run on that loop."""
+        self._check_async()
         try:
-            return self.tick_once()
+            return self._root_tick(True)
         finally:
             await self._settle()
 
     async def tick_exactly_once_async(self) -> NodeStatus:
         """:meth:`tick_exactly_once` inside a running event loop."""
+        self._check_async()
         try:
-            return self.tick_exactly_once()
+            return self._root_tick(False)
         finally:
             await self._settle()
 
@@ -236,8 +260,11 @@ class Tree:
 
     async def halt_async(self) -> None:
         """:meth:`halt` inside a running event loop; returns once cancelled async actions have cleaned up."""
-        self.halt()
-        await self._settle()
+        self._check_async()
+        try:
+            self.halt()
+        finally:
+            await self._settle()
 
     # -- halting and closing -----------------------------------------------------------------
     def halt(self) -> None:

@@ -2,7 +2,7 @@
 
 An exception raised inside a node written with the public API becomes a
 :class:`~costbt_dsl.runtime.node.NodeRuntimeError` that names the node and carries ``source``: the
-line of the user's code that raised (the innermost traceback frame outside costbt and asyncio). A
+line of the user's code that raised (:func:`costbt_dsl.runtime.user_code.user_frame`). A
 node returning something that is not a status gets the place its type was registered instead. The
 run loop reports either as an ``error`` trace event (with ``source``) and exit code 4, after
 halting every running node.
@@ -10,33 +10,15 @@ halting every running node.
 
 from __future__ import annotations
 
-import asyncio
-import os
-import types
 from typing import TYPE_CHECKING
 
 from costbt_dsl.api.status import describe_result
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.runtime.node import NodeRuntimeError
+from costbt_dsl.runtime.user_code import user_frame
 
 if TYPE_CHECKING:
     from costbt_dsl.runtime.node import RuntimeNode
-
-_COSTBT_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-_ASYNCIO_DIR = os.path.dirname(os.path.abspath(asyncio.__file__))
-_INTERNAL = (_COSTBT_DIR + os.sep, _ASYNCIO_DIR + os.sep)
-
-
-def user_frame(tb: types.TracebackType | None) -> SourceSpan | None:
-    """The innermost frame of ``tb`` that is not costbt's or asyncio's own code, as a span."""
-    found: SourceSpan | None = None
-    while tb is not None:
-        code = tb.tb_frame.f_code
-        path = os.path.abspath(code.co_filename)
-        if not path.startswith(_INTERNAL) and not code.co_filename.startswith("<frozen"):
-            found = SourceSpan(code.co_filename, tb.tb_lineno, 1)
-        tb = tb.tb_next
-    return found
 
 
 def registered_at(node: RuntimeNode) -> SourceSpan | None:
@@ -47,7 +29,8 @@ def registered_at(node: RuntimeNode) -> SourceSpan | None:
 
 def user_error(node: RuntimeNode, exc: BaseException) -> NodeRuntimeError:
     """``exc``, raised in ``node``'s code, as a located NodeRuntimeError (the same object if it is one)."""
-    source = user_frame(exc.__traceback__) or registered_at(node)
+    registered = registered_at(node)
+    source = user_frame(exc.__traceback__, registered.path if registered else None) or registered
     if isinstance(exc, NodeRuntimeError):
         if exc.node is None:
             exc.node = node

@@ -20,6 +20,7 @@ import typer
 from costbt_dsl.cli.common import (
     EXIT_OK,
     AllowUnknownOption,
+    NodesOption,
     OutputFormat,
     fail,
     guarded,
@@ -56,6 +57,7 @@ def serve(
     ] = None,
     trace: Annotated[str | None, typer.Option("--trace", help="Also write the JSON Lines trace here.")] = None,
     allow_unknown: AllowUnknownOption = False,
+    nodes: NodesOption = None,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="Diagnostics: text, full or json.")] = (
         OutputFormat.text
     ),
@@ -86,7 +88,7 @@ def serve(
     from costbt_dsl.backend import backend_factory
 
     be = load_backend(backend)
-    factory = backend_factory(be, make_factory(None, fmt))
+    factory = backend_factory(be, make_factory(nodes, fmt))
     options = SessionOptions(scenario=scenario, seed=seed, speed=speed, allow_unknown=allow_unknown, factory=factory)
     known = guarded(lambda: options.leaf_names(be), fmt)
     loaded, diags = load_for_run(file, known, allow_unknown, fmt, factory)

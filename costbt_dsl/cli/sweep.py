@@ -13,11 +13,13 @@ from costbt_dsl.cli.common import (
     EXIT_INVALID,
     EXIT_USAGE,
     AllowUnknownOption,
+    NodesOption,
     OutputFormat,
     fail,
     guarded,
     load_backend,
     load_for_run,
+    make_factory,
     print_diagnostics,
 )
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error, has_errors, warning
@@ -63,6 +65,7 @@ def sweep(
         int | None, typer.Option("--ticks", min=1, help="Root tick calls per run (default: until done).")
     ] = None,
     allow_unknown: AllowUnknownOption = False,
+    nodes: NodesOption = None,
     fmt: Annotated[
         OutputFormat, typer.Option("--format", help="text, full or json (diagnostics).")
     ] = OutputFormat.text,
@@ -97,12 +100,13 @@ def sweep(
     be = load_backend(backend)
     request = RunRequest(options=RunOptions(ticks=ticks), script=script, scenario=scenario, allow_unknown=allow_unknown)
     scripted = guarded(lambda: be.leaf_names(request), fmt)
-    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, backend_factory(be))
+    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, backend_factory(be, make_factory(nodes, fmt)))
     if loaded.document is None:
         fail(diags, fmt)
     document = loaded.document
     rules = guarded(lambda: resolve_rules(document, rule or []), fmt)
-    options = BackendOptions(os.path.abspath(file), backend, scenario, script, ticks, allow_unknown)
+    packages = tuple(n if not os.path.exists(n) else os.path.abspath(n) for n in nodes or ())
+    options = BackendOptions(os.path.abspath(file), backend, scenario, script, ticks, allow_unknown, packages)
     progress = Progress(len(points), sys.stderr)
     results = run_sweep(
         options, rules, points, jobs or default_jobs(), on_result=lambda r: progress.advance(r.error is not None)

@@ -76,6 +76,15 @@ class LoweringResult:
     nodes: list[RuntimeNode] = field(default_factory=list)
 
 
+def setup_failure(node_id: str, exc: BaseException) -> str:
+    """The message for a node whose ``setup()`` raised ``exc``, with the user's file and line."""
+    from costbt_dsl.runtime.user_code import user_frame
+
+    where = user_frame(exc.__traceback__)
+    at = f" (at {where.path}:{where.line})" if where is not None else ""
+    return f"'{node_id}' could not be set up: {type(exc).__name__}: {exc}{at}"
+
+
 class LoweringError(Exception):
     """The IR cannot be lowered (should have been caught by the validator); carries the span."""
 
@@ -195,6 +204,8 @@ class Lowering:
                     rt = cls(self.ctx, name, spec.id, path, bb, ports, children, node.span)
                 except NodeRuntimeError as exc:
                     raise LoweringError(exc.message, node.span) from None
+                except Exception as exc:  # a user's setup() raised: located in their code
+                    raise LoweringError(setup_failure(spec.id, exc), node.span) from exc
             else:
                 if node.children:
                     raise LoweringError(f"'{spec.id}' has no implementation that takes children", node.span)

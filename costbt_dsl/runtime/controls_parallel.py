@@ -64,7 +64,8 @@ class ParallelNode(BuiltinControl):
         s_neg = s_raw < 0
         skipped = 0
         i = 0
-        if need_s > 0 and need_f > 0:  # the thresholds can only be met when a count changes
+        if need_s > 0 and need_f > 0 and self._success_literal is not None and self._failure_literal is not None:
+            # fixed, positive thresholds can only be met when a count changes
             return self._tick_counting(need_s, need_f, s_neg)
         try:
             for tick in self._ticks:

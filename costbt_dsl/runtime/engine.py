@@ -75,13 +75,31 @@ class Tree:
         return self.tick_exactly_once()
 
     def halt_tree(self) -> None:
-        """Halt the root and, defensively, every node still RUNNING; then the root is IDLE."""
-        self.root.reset()
-        for n in self.nodes:
-            if n.status == RUNNING:
-                n.reset()
-        if self.root.status != IDLE:
+        """Halt the root and, defensively, every node still RUNNING; then the root is IDLE.
+
+        A node whose halt raises does not stop the others: every RUNNING node is still halted (the
+        deepest first), then the first error is raised.
+        """
+        first: BaseException | None = None
+        try:
             self.root.reset()
+        except Exception as exc:  # a node's halt raised: halt the rest one by one
+            first = exc
+        for n in reversed(self.nodes):  # creation order has parents first: children are halted first
+            if n.status == RUNNING:
+                try:
+                    n.reset()
+                except Exception as exc:
+                    first = first or exc
+                    n.status = IDLE
+        if self.root.status != IDLE:
+            try:
+                self.root.reset()
+            except Exception as exc:
+                first = first or exc
+                self.root.status = IDLE
+        if first is not None:
+            raise first
 
     def node_by_path(self, path: str) -> RuntimeNode | None:
         """The node with the full path ``path``."""

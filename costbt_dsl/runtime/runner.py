@@ -75,9 +75,11 @@ def halt_tree(tree: Tree, observer: RunObserver | None) -> None:
     """Halt the whole tree, reporting it (``halt_tree`` then ``blackboard``)."""
     if observer is not None:
         observer.on_halt_tree()
-    tree.halt_tree()
-    if observer is not None:
-        observer.on_blackboard(tree)
+    try:
+        tree.halt_tree()
+    finally:  # a halt that raised has still halted every other node (Tree.halt_tree)
+        if observer is not None:
+            observer.on_blackboard(tree)
 
 
 def run(

@@ -18,6 +18,7 @@ import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from typing import Any
 
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan
 from costbt_dsl.sweep.grid import SweepPoint
@@ -35,6 +36,32 @@ class BackendOptions:
     script: str | None = None
     ticks: int | None = None
     allow_unknown: bool = False
+    #: Node packages (``--nodes``) every run loads, beside the installed ones.
+    nodes: tuple[str, ...] = ()
+
+
+def _user_nodes(nodes: tuple[str, ...]) -> Any:
+    """A factory with the installed node packages and ``nodes`` (each worker process loads them once).
+
+    Raises:
+        DiagnosticError: a package fails to load (the command checked them before starting).
+    """
+    from costbt_dsl.api.factory import Factory
+
+    key = nodes
+    cached = _FACTORIES.get(key)
+    if cached is None:
+        cached = Factory()
+        if os.environ.get("COSTBT_AUTOLOAD_NODES", "1") != "0":
+            cached.load_installed()
+        for source in nodes:
+            cached.load_nodes(source)
+        _FACTORIES[key] = cached
+    return cached
+
+
+#: Per process: the user's node factory of each package list (a worker runs many points).
+_FACTORIES: dict[tuple[str, ...], Any] = {}
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,7 +138,7 @@ def run_point(job: PointJob) -> PointResult:
     )
     try:
         scripted = backend.leaf_names(request)
-        factory = backend_factory(backend)
+        factory = backend_factory(backend, _user_nodes(opts.nodes))
         request = dataclasses.replace(request, factory=factory)
         loaded = load_document(
             opts.file,
