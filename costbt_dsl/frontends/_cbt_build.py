@@ -63,7 +63,7 @@ _make_attribute = frozen_constructor(Attribute)
 
 # Everything up to the next comment (strings skipped whole), then the comment: one match per comment.
 # Only run on text that parsed, so every quote opens a complete string.
-_COMMENT_SCAN = re.compile(rf'(?:[^"/]++|{STRING}|/(?![/*]))*+({LINE_COMMENT}|{BLOCK_COMMENT})')
+_COMMENT_SCAN = re.compile(rf'(?:[^"/]+(?![^"/])|{STRING}|/(?![/*]))*({LINE_COMMENT}|{BLOCK_COMMENT})')
 _ESCAPE = re.compile(r"\\(u\{([0-9a-fA-F]{1,6})\}|.)", re.DOTALL)
 _SIMPLE_ESCAPES = {'"': '"', "\\": "\\", "n": "\n", "r": "\r", "t": "\t"}
 _DIRECTIONS: dict[str, PortDirection] = {"in": "input", "out": "output", "inout": "inout"}
@@ -118,8 +118,13 @@ class Builder:
         self.starts = [0, *accumulate(map(operator.add, map(len, text.split("\n")), repeat(1)))][:-1]
         self.comments: list[tuple[int, int, str]] = []
         if "//" in text or "/*" in text:
-            for m in _COMMENT_SCAN.finditer(text):
+            # Anchored matches, each from the end of the last: one pass over the text. (finditer would
+            # retry at every offset after the last comment, which is quadratic and starts inside strings.)
+            pos = 0
+            match = _COMMENT_SCAN.match
+            while (m := match(text, pos)) is not None:
                 self.comments.append((m.start(1), m.end(1), decode_comment(m.group(1))))
+                pos = m.end()
         self.comment_starts = [c[0] for c in self.comments]
         self.tree_counter = 0
 

@@ -40,7 +40,9 @@ from costbt_dsl.frontends._cbt_raw import (
 
 __all__ = ["parse_raw_fast"]
 
-_SKIP = rf"(?:{WS}|{LINE_COMMENT}|{BLOCK_COMMENT})*+"  # possessive: no backtracking into blanks
+# Blanks and comments, matched as a possessive ``(?:...)*+`` would (Python 3.10 has no possessive
+# quantifiers): each item must end where it cannot go on, so the engine never tries a shorter split.
+_SKIP = rf"(?:{WS}(?![ \t\f\r\n\ufeff])|{LINE_COMMENT}(?![^\n])|{BLOCK_COMMENT})*"
 _SKIP_RE = re.compile(_SKIP)
 # A node starts with its ID, bare or quoted, unless that is an attribute name (an `=` follows).
 _NODE_START = re.compile(

@@ -58,7 +58,7 @@ _PORT_TAGS: dict[str, PortDirection] = {
 _TRUE_TEXTS = frozenset({"true", "True", "TRUE", "1"})
 _COMMENT = etree.Comment
 #: A ``>`` followed by a character that is neither blank nor ``<``: possibly non-blank text content.
-_TEXT_AFTER_MARKUP = re.compile(r">\s*+[^\s<]")
+_TEXT_AFTER_MARKUP = re.compile(r">\s*[^\s<]")
 _EXPLICIT = frozenset(EXPLICIT_TAGS)
 _NO_COMMENTS: tuple[str, ...] = ()
 

@@ -82,7 +82,7 @@ class RawTag:
 #: a tag exactly as a left-to-right scanner would (a name is never cut short to make an attribute).
 _MARKUP = re.compile(
     r"<(?:!--.*?-->|!\[CDATA\[.*?\]\]>|\?.*?\?>|!(?!--|\[CDATA\[)[^>]*>|/[^>]*>"
-    r"|([^\s/>!?][^\s/>]*+)((?:\s*+[^\s=/>]++\s*+=\s*+(?:\"[^\"]*+\"|'[^']*+'))*+)\s*+/?>"
+    r"|([^\s/>!?][^\s/>]*(?![^\s/>]))((?:\s*[^\s=/>]+\s*=\s*(?:\"[^\"]*\"|'[^']*'))*)\s*/?>"
     r"|())",
     re.S,
 )

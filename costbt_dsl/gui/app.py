@@ -211,7 +211,7 @@ class _Handlers:
                 while True:
                     try:
                         item = await asyncio.wait_for(sub.get(), KEEPALIVE_S)
-                    except TimeoutError:
+                    except asyncio.TimeoutError:
                         yield ": keep-alive\n\n"
                         continue
                     if item == OVERFLOW:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 from concurrent.futures import Future
+from concurrent.futures import TimeoutError as FutureTimeoutError
 from dataclasses import dataclass
 from typing import Any
 
@@ -61,7 +62,7 @@ class ClientGoalHandle:
         """Cancel and wait up to ``timeout`` seconds for the acknowledgement; whether it came and agreed."""
         try:
             return self.cancel_async().result(timeout=timeout)
-        except TimeoutError:
+        except FutureTimeoutError:
             return False
 
 
@@ -149,7 +150,7 @@ class ActionClient:
         future = self.send_goal_async(goal)
         try:
             return future.result(timeout=timeout)
-        except TimeoutError:
+        except FutureTimeoutError:
             raise ServiceUnavailable(f"{self.names.name}: the goal was not answered within {timeout:g} s") from None
 
     def cancel_goal_async(self, goal_id: bytes) -> Future[bool]:

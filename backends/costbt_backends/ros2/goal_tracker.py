@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from concurrent.futures import Future
+from concurrent.futures import TimeoutError as FutureTimeoutError
 from dataclasses import dataclass
 from typing import Any
 
@@ -95,7 +96,7 @@ class GoalTracker:
         if self.handle is None and self._answer is not None:
             try:
                 self.handle = self._answer.result(timeout=bound)
-            except TimeoutError:
+            except FutureTimeoutError:
                 self._answer.cancel()
                 self._end(FAILURE, "halted before the server answered")
                 return False
@@ -134,7 +135,7 @@ def cancel_all(client: ActionClient, bound: float) -> list[bytes]:
     for handle, future in pending:
         try:
             acknowledged = future.result(timeout=max(0.0, deadline - time.monotonic()))
-        except TimeoutError:
+        except FutureTimeoutError:
             acknowledged = False
         if not acknowledged and not handle.result.done():
             missed.append(handle.goal_id)

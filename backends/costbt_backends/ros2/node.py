@@ -23,6 +23,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future
+from concurrent.futures import TimeoutError as FutureTimeoutError
 from typing import Any, TypeVar
 
 from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
@@ -323,7 +324,7 @@ class ServiceClient:
         future = self.call_async(request)
         try:
             return future.result(timeout=timeout)
-        except TimeoutError:
+        except FutureTimeoutError:
             future.cancel()
             raise ServiceUnavailable(f"{self.name}: no response within {timeout:g} s") from None
 
