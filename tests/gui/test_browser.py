@@ -48,13 +48,29 @@ def browser() -> Iterator[Browser]:
         b.close()
 
 
-@pytest.fixture
-def live(tmp_path: Path) -> Iterator[tuple[Served, RealServer]]:
-    """The experiment ticking on its own, served on loopback."""
-    s = make_served(tmp_path / "trace.jsonl", ServeConfig(token=TOKEN), speed=SPEED, start_session=True)
+def _live(tmp_path: Path, speed: float) -> Iterator[tuple[Served, RealServer]]:
+    s = make_served(tmp_path / "trace.jsonl", ServeConfig(token=TOKEN), speed=speed, start_session=True)
     with RealServer(s, "127.0.0.1") as srv:
         yield s, srv
     s.fanout.tee.close()  # type: ignore[union-attr]
+
+
+@pytest.fixture
+def live(tmp_path: Path) -> Iterator[tuple[Served, RealServer]]:
+    """The experiment ticking on its own, served on loopback."""
+    yield from _live(tmp_path, SPEED)
+
+
+#: The claim test needs the robot still carrying gear2 (0-10.8 s of sim time) when the pages have loaded
+#: and the worker has pressed: at half speed that is 21.6 s of wall time, enough for a slow Chromium start
+#: (at 2x, 5.4 s, it once ran out on a loaded CI machine).
+SLOW_SPEED = 0.5
+
+
+@pytest.fixture
+def live_slow(tmp_path: Path) -> Iterator[tuple[Served, RealServer]]:
+    """As :func:`live`, at :data:`SLOW_SPEED`."""
+    yield from _live(tmp_path, SLOW_SPEED)
 
 
 def _trace(served: Served) -> list[dict[str, Any]]:
@@ -65,8 +81,8 @@ def _plan(page: Page) -> list[str]:
     return [t.strip() for t in page.locator("#plan li:not(.empty)").all_inner_texts()]
 
 
-def test_worker_claims_the_rotor_and_enters_the_cell(browser: Browser, live: tuple[Served, RealServer]) -> None:
-    served, srv = live
+def test_worker_claims_the_rotor_and_enters_the_cell(browser: Browser, live_slow: tuple[Served, RealServer]) -> None:
+    served, srv = live_slow
     ctx = browser.new_context(viewport=PHONE, device_scale_factor=2, is_mobile=True, has_touch=True)
     worker = ctx.new_page()
     operator = browser.new_page(viewport=DESKTOP)
