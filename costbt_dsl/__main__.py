@@ -1,5 +1,5 @@
 """``python -m costbt_dsl`` runs the command line."""
 
-from costbt_dsl.cli.app import main
+from costbt_dsl.cli.main import main
 
 main()

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import os
-import sys
-
 import typer
 
 from costbt_dsl.cli.backends import backends
+from costbt_dsl.cli.common import interruptible
 from costbt_dsl.cli.compile import compile_cmd
 from costbt_dsl.cli.convert import convert
 from costbt_dsl.cli.diagram import diagram
+from costbt_dsl.cli.main import main
 from costbt_dsl.cli.nodes import nodes
 from costbt_dsl.cli.plot import plot
 from costbt_dsl.cli.run import run
@@ -27,28 +26,16 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
 )
-app.command("validate")(validate)
-app.command("run")(run)
-app.command("compile")(compile_cmd)
-app.command("diagram")(diagram)
-app.command("convert")(convert)
-app.command("nodes")(nodes)
-app.command("backends")(backends)
-app.command("schema")(schema)
-app.command("serve")(serve)
-app.command("plot")(plot)
-app.command("sweep")(sweep)
+app.command("validate")(interruptible(validate))
+app.command("run")(interruptible(run))
+app.command("compile")(interruptible(compile_cmd))
+app.command("diagram")(interruptible(diagram))
+app.command("convert")(interruptible(convert))
+app.command("nodes")(interruptible(nodes))
+app.command("backends")(interruptible(backends))
+app.command("schema")(interruptible(schema))
+app.command("serve")(interruptible(serve))
+app.command("plot")(interruptible(plot))
+app.command("sweep")(interruptible(sweep))
 
-
-def main() -> None:
-    """Console-script entry point. An unexpected internal error prints one line, never a traceback."""
-    try:
-        app()
-    except KeyboardInterrupt:
-        sys.stderr.write("interrupted\n")
-        sys.exit(130)
-    except Exception as exc:  # a bug in costbt, not the user's mistake: one line, traceback on request
-        if os.environ.get("COSTBT_DEBUG"):
-            raise
-        sys.stderr.write(f"costbt: internal error: {type(exc).__name__}: {exc} (set COSTBT_DEBUG=1 for details)\n")
-        sys.exit(70)
+__all__ = ["app", "main"]

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 from collections.abc import Callable, Collection, Iterable
 from enum import Enum
-from typing import IO, TYPE_CHECKING, Annotated, NoReturn, TypeVar
+from typing import IO, TYPE_CHECKING, Annotated, NoReturn, ParamSpec, TypeVar
 
 import typer
 
@@ -28,6 +29,7 @@ if TYPE_CHECKING:
     from costbt_dsl.backend import Backend
     from costbt_dsl.ir.document import Document
     from costbt_dsl.loader import Loaded
+    from costbt_dsl.runtime.interrupt import SignalGate
 
 EXIT_OK = 0
 EXIT_INVALID = 1
@@ -36,6 +38,7 @@ EXIT_FAILURE = 3
 EXIT_RAISED = 4
 
 T = TypeVar("T")
+P = ParamSpec("P")
 
 #: The ``--allow-unknown`` option every command that loads a document takes.
 AllowUnknownOption = Annotated[
@@ -90,6 +93,47 @@ def usage_error(message: str) -> NoReturn:
     """Print a usage error and exit 2."""
     sys.stderr.write(f"error: {message}\n")
     raise typer.Exit(EXIT_USAGE)
+
+
+def interruptible(command: Callable[P, T]) -> Callable[P, T]:
+    """``command`` with SIGINT and SIGTERM as clean stops: exit 130 or 143 with one line on stderr.
+
+    Inside, both signals raise :class:`~costbt_dsl.runtime.interrupt.Interrupted`; a run halts its
+    tree and writes ``halt_tree`` … ``end`` itself (:func:`interrupted_exit`), anything else stops
+    where it is. Never a traceback (typer alone would exit 130 silently, and die at once on SIGTERM).
+    The console script (:mod:`costbt_dsl.cli.main`) installs the same handlers before typer starts.
+    """
+    from costbt_dsl.runtime.interrupt import stop_signals
+
+    @functools.wraps(command)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> T:
+        with stop_signals() as gate:
+            try:
+                return command(*args, **kwargs)
+            except KeyboardInterrupt as exc:
+                _interrupted(exc, gate, "")
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    return wrapper
+
+
+def interrupted_exit(signum: int, ticks: int) -> NoReturn:
+    """A run stopped by ``signum`` after ``ticks`` root tick calls: say so on stderr, exit 128+N."""
+    from costbt_dsl.runtime.interrupt import Interrupted, signal_gate
+
+    _interrupted(Interrupted(signum), signal_gate(), f" at tick {ticks}; every running node was halted")
+
+
+def _interrupted(exc: KeyboardInterrupt, gate: SignalGate | None, detail: str) -> NoReturn:
+    """One line on stderr (unless already said for this stop), then exit 128+N."""
+    from costbt_dsl.runtime.interrupt import exit_code, signal_name, signum_of
+
+    signum = signum_of(exc)
+    if gate is None or not gate.reported:
+        sys.stderr.write(f"costbt: interrupted by {signal_name(signum)}{detail}\n")
+    if gate is not None:
+        gate.reported = True
+    raise typer.Exit(exit_code(signum))
 
 
 def guarded(fn: Callable[[], T], fmt: OutputFormat = OutputFormat.text) -> T:

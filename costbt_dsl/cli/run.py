@@ -6,7 +6,7 @@ import contextlib
 import os
 import sys
 from enum import Enum
-from typing import IO, Annotated
+from typing import IO, TYPE_CHECKING, Annotated
 
 import typer
 
@@ -19,14 +19,18 @@ from costbt_dsl.cli.common import (
     OutputFormat,
     fail,
     guarded,
+    interrupted_exit,
     load_backend,
     load_for_run,
     make_factory,
     open_trace,
     print_diagnostics,
 )
-from costbt_dsl.diagnostics import SourceSpan, error
+from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.runtime.status import FAILURE, status_name
+
+if TYPE_CHECKING:
+    from costbt_dsl.runtime.runner import RunOutcome
 
 
 class TickMode(str, Enum):
@@ -117,13 +121,23 @@ def run(
 
         written = guarded(lambda: write_plots(trace, plots, loaded.document), fmt)
         sys.stdout.write(f"plots: {', '.join(written)}\n")
+    if outcome.interrupted is not None:
+        if outcome.error is not None:  # a halt raised while stopping: say it, the signal decides the exit
+            print_diagnostics([_raised(outcome, file)], fmt)
+        interrupted_exit(outcome.interrupted, outcome.ticks)
     if outcome.error is not None:
-        node = outcome.error_node
-        span = node.span if node is not None and node.span is not None else SourceSpan(file, 1, 1)
-        who = f"node '{node.name}' ({node.id}) " if node is not None else ""
-        print_diagnostics([error("RUN001", f"{who}raised at tick {outcome.ticks}: {outcome.error.message}", span)], fmt)
+        print_diagnostics([_raised(outcome, file)], fmt)
         sys.stdout.write(f"stopped: error at tick {outcome.ticks}; every running node was halted\n")
         raise typer.Exit(EXIT_RAISED)
     note = " (safety limit reached)" if outcome.truncated else ""
     sys.stdout.write(f"{status_name(outcome.status)} after {outcome.ticks} tick(s){note}\n")
     raise typer.Exit(EXIT_FAILURE if outcome.status == FAILURE else EXIT_OK)
+
+
+def _raised(outcome: RunOutcome, file: str) -> Diagnostic:
+    """RUN001 for the node that raised, at its source (else the file's first line)."""
+    assert outcome.error is not None
+    node = outcome.error_node
+    span = node.span if node is not None and node.span is not None else SourceSpan(file, 1, 1)
+    who = f"node '{node.name}' ({node.id}) " if node is not None else ""
+    return error("RUN001", f"{who}raised at tick {outcome.ticks}: {outcome.error.message}", span)

@@ -5,7 +5,9 @@ the run observer hears ``on_tick``, due timers fire, the backend's ``before_tick
 (script events, world updates), the root is ticked in the tick mode, then ``on_root``, the
 ``after_tick`` hook and ``on_blackboard``. A node that raises stops the run safely: the error is
 reported, every running node is halted (``halt_tree``), the blackboard is reported, and the
-outcome carries the error (exit code 4 at the command line).
+outcome carries the error (exit code 4 at the command line). A stop signal (Ctrl-C, SIGTERM; see
+:mod:`costbt_dsl.runtime.interrupt`) stops it the same way: every running node is halted
+(``halt_tree``), ``end`` is written, and the outcome names the signal (exit 130 or 143).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass
 
 from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.engine import Tree
+from costbt_dsl.runtime.interrupt import holding_signals, signal_gate, signum_of
 from costbt_dsl.runtime.node import NodeRuntimeError, RuntimeNode
 from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS
 
@@ -34,13 +37,15 @@ class RunOptions:
 
 @dataclass
 class RunOutcome:
-    """How a run ended: the last root status, how many root tick calls, the error if a node raised."""
+    """How a run ended: the last root status, how many root tick calls, the error if a node raised,
+    the signal that stopped it (``interrupted``: ``signal.SIGINT``/``SIGTERM``, else None)."""
 
     status: int = IDLE
     ticks: int = 0
     error: NodeRuntimeError | None = None
     error_node: RuntimeNode | None = None
     truncated: bool = False
+    interrupted: int | None = None
 
 
 class RunObserver:
@@ -100,15 +105,22 @@ def run(
     period = options.period
     if observer is not None:
         tree.ctx.events = observer.on_event
+    gate = signal_gate()  # a stop signal waits while a root tick call begins: `ticks` and the trace agree
     k = 0
     try:
         while k < limit:
-            k += 1
-            if advance is not None and k > 1:
+            if advance is not None and k:
                 advance(period)
-            st = root_tick(tree, k, tick, observer, before_tick)
-            outcome.status = st
+            if gate is not None:
+                gate.defer()
+            k += 1
             outcome.ticks = k
+            if observer is not None:
+                observer.on_tick(k, clock.now())
+            if gate is not None:
+                gate.release()
+            st = root_tick(tree, k, tick, None, before_tick, observer)
+            outcome.status = st
             if after_tick is not None:
                 after_tick(k)
             if until_done and (st == SUCCESS or st == FAILURE):
@@ -117,15 +129,36 @@ def run(
             outcome.truncated = options.ticks is None
     except NodeRuntimeError as exc:
         _stop_on_error(tree, observer, outcome, exc, exc.node, k)
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM (costbt_dsl.runtime.interrupt): stop cleanly
+        outcome.interrupted = signum_of(exc)
+        with holding_signals():
+            _stop_on_signal(tree, observer, outcome)
     except Exception as exc:  # a backend leaf or script raised something else
         err = NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None))
         _stop_on_error(tree, observer, outcome, err, err.node, k)
-    if observer is not None:
-        observer.on_end(outcome.ticks, outcome.status)
-    driver = tree.ctx.async_driver
-    if driver is not None:  # the run is over: cancel what async actions still run, close their loop
-        driver.close()
+    with holding_signals():
+        if observer is not None:
+            observer.on_end(outcome.ticks, outcome.status)
+        driver = tree.ctx.async_driver
+        if driver is not None:  # the run is over: cancel what async actions still run, close their loop
+            driver.close()
     return outcome
+
+
+def _stop_on_signal(tree: Tree, observer: RunObserver | None, outcome: RunOutcome) -> None:
+    """Halt every running node after a stop signal; the root is then IDLE (``end`` says so).
+
+    A halt that raises does not keep the others running (:meth:`Tree.halt_tree`); its error is kept
+    in the outcome, after the signal.
+    """
+    try:
+        halt_tree(tree, observer)
+    except NodeRuntimeError as exc:
+        outcome.error, outcome.error_node = exc, exc.node
+    except Exception as exc:  # a backend leaf's halt raised something else
+        outcome.error = NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None))
+        outcome.error_node = outcome.error.node
+    outcome.status = tree.root.status
 
 
 def root_tick(
@@ -134,16 +167,20 @@ def root_tick(
     tick: Callable[[], int],
     observer: RunObserver | None = None,
     before_tick: Hook | None = None,
+    announced: RunObserver | None = None,
 ) -> int:
     """Root tick call ``k``: report it, let async actions run, fire due timers, ``before_tick(k)``, the
     pre-tick hooks (the cost model), ``tick()``, then report the root's status and the blackboard. Returns the status.
 
     The one definition of a root tick call, for :func:`run` and for backends that step a tree
     themselves (the sim and ros2 sessions). Raises what a node raises (see :func:`stop_after_error`).
+    ``announced``: the observer already told the call began (``on_tick``); it hears the rest.
     """
     clock = tree.clock
     if observer is not None:
         observer.on_tick(k, clock.now())
+    else:
+        observer = announced
     driver = tree.ctx.async_driver
     if driver is not None:  # the tree's asyncio actions run what is ready (costbt_dsl.api.asyncio_driver)
         driver.pump()

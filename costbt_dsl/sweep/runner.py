@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan
+from costbt_dsl.runtime.interrupt import Interrupted
 from costbt_dsl.sweep.grid import SweepPoint
 
 __all__ = ["BackendOptions", "PointJob", "PointResult", "default_jobs", "run_point", "run_sweep"]
@@ -159,6 +160,8 @@ def run_point(job: PointJob) -> PointResult:
         if not exc.diagnostics:
             return PointResult(point, "error", 0, error=str(exc))
         return _failed(point, exc.diagnostics[0])
+    if outcome.interrupted is not None:  # Ctrl-C or SIGTERM reached this point's run: the sweep stops
+        raise Interrupted(outcome.interrupted)
     if outcome.error is not None:
         node = outcome.error_node
         return PointResult(
@@ -218,10 +221,14 @@ def run_sweep(
     else:
         with ProcessPoolExecutor(max_workers=min(jobs, len(work)), mp_context=_context()) as pool:
             futures = [pool.submit(run_point, job) for job in work]
-            for future in as_completed(futures):
-                result = future.result()
-                results.append(result)
-                if on_result is not None:
-                    on_result(result)
+            try:
+                for future in as_completed(futures):
+                    result = future.result()
+                    results.append(result)
+                    if on_result is not None:
+                        on_result(result)
+            except KeyboardInterrupt:  # stop now: the points not started are dropped, not waited for
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
     results.sort(key=lambda r: r.point.index)
     return results

@@ -1,0 +1,5 @@
+"""``python -m costbt_dsl.cli``: the ``costbt`` command."""
+
+from costbt_dsl.cli.main import main
+
+main()
