@@ -172,16 +172,19 @@ def test_a_claim_while_the_robot_carries_the_object_makes_it_put_it_down(tmp_pat
         "- {at: 9.0, claim: rotor}", "- {at: 5.0, claim: gear2}"
     )
     events = run_sim(tmp_path, PAPER / "experiment.xml", scenario)
-    abandon = next(e for e in events if e["event"] == "task" and e["phase"] == "abandon")
+    at = next(i for i, e in enumerate(events) if e["event"] == "task" and e["phase"] == "abandon")
+    abandon = events[at]
     assert (abandon["task"], abandon["agent"]) == ("gear2", "robot")
-    robot = [e for e in events if e["event"] == "agent" and e["agent"] == "robot"]
-    held = [e for e in robot if e["tick"] <= abandon["tick"]][-1]
+    robot = [(i, e) for i, e in enumerate(events) if e["event"] == "agent" and e["agent"] == "robot"]
+    held = [e for i, e in robot if i < at][-1]
     assert held["carrying"] == "gear2"
-    after = next(e for e in robot if e["tick"] > held["tick"])
-    assert after["carrying"] is None
+    # the put-down is reported in the abandon's tick, right after it (issue 13, item 14)
+    put_down = next(e for i, e in robot if i > at)
+    assert put_down["tick"] == abandon["tick"] and put_down["carrying"] is None
+    assert put_down["position"] == held["position"]
     worker = [e for e in events if e["event"] == "agent" and e["agent"] == "worker"]
     picked = next(i for i, e in enumerate(worker) if e["carrying"] == "gear2")
-    assert worker[picked - 1]["position"][:2] == held["position"][:2]  # picked up where it was put down
+    assert worker[picked - 1]["position"][:2] == put_down["position"][:2]  # picked up where it was put down
     assert ("gear2", "worker", "done") in tasks(events)
     assert events[-1]["status"] == "SUCCESS"
 

@@ -10,7 +10,8 @@ state is written to the root blackboard (:mod:`.world`), and the trace gets:
   ``start``, ``done``, ``abandon``) when they happen — in the cell's step or in a leaf's tick;
 * ``agent`` events (``agent``: id, ``position``: ``[x, y, z]`` rounded to 1 mm, ``carrying``:
   task id or null) for every agent whose rounded position or carrying changed since its last
-  ``agent`` event, and for every agent at tick 1.
+  ``agent`` event, and for every agent at tick 1 — after the cell's step and after a leaf starts
+  or halts a robot action (a halted robot that puts its object down says so in that tick).
 
 The run ends when the tree finishes or after the scenario's ``duration`` (``--ticks`` and
 ``--until-done`` override). ``--seed`` wins over the scenario's ``seed``. Same document, scenario
@@ -61,11 +62,7 @@ class SimProgram:
         cell = self.cell
         dt = self.tree.clock.now() - cell.time
         cell.step(dt if dt > 0.0 else 0.0)
-        self.world.publisher.publish()
-        events = self.tree.ctx.events
-        if events is not None:
-            for change in cell.agent_changes():
-                events("agent", **change)
+        self.world.report()
 
     def ticks(self) -> int:
         """Root tick calls that cover the scenario's duration (tick 1 at t = 0)."""

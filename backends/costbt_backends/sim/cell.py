@@ -4,7 +4,9 @@ The cell knows nothing about behavior trees: the sim leaves drive it, and so can
 (the ROS 2 robot process serves ExecuteTask goals with it). Its small API:
 
 * ``Cell(scenario, tasks, human_tasks, seed)`` builds it; ``cell.sink`` receives ``task`` events
-  (``sink("task", task=…, agent=…, phase=…)``, phases ``claim``/``start``/``done``/``abandon``).
+  (``sink("task", task=…, agent=…, phase=…)``, phases ``claim``/``start``/``done``/``abandon``);
+  the sim's :class:`~costbt_backends.sim.leaves.SimWorld` sends the ``agent`` events of
+  :meth:`agent_changes` through it too.
 * ``start_action(kind, target)`` starts a robot action and returns its id; kinds: ``move`` (to a
   task's object or a named location such as ``box``), ``pick`` / ``place`` (a task id: its
   object), ``pick_and_place`` (move to the object, pick, move to ``box``, place). A new action

@@ -13,7 +13,8 @@
 
 An action starts its cell action when first ticked and is RUNNING until the cell says it
 succeeded or failed. Halting it stops the robot where it is; a task the robot was working on is
-abandoned (``task`` ``abandon`` event, the object put down where the robot stands). Every leaf
+abandoned (``task`` ``abandon`` event, the object put down where the robot stands, and the
+robot's ``agent`` event with ``carrying: null`` in the same tick). Every leaf
 finds the cell's :class:`SimWorld` in ``ctx.services["sim"]``.
 
 The leaves are written with the public node API (:class:`costbt_dsl.StatefulActionNode`,
@@ -42,6 +43,18 @@ class SimWorld:
         self.cell = cell
         self.publisher = publisher
 
+    def report(self) -> None:
+        """Publish the cell on the blackboard and send the ``agent`` events now due (through ``cell.sink``).
+
+        Called after the cell moved on and after every leaf's start or halt, so a robot that puts
+        an object down when halted reports ``carrying: null`` in the tick of its ``abandon`` event.
+        """
+        self.publisher.publish()
+        sink = self.cell.sink
+        if sink is not None:
+            for change in self.cell.agent_changes():
+                sink("agent", **change)
+
 
 def _world(node: TreeNode) -> SimWorld:
     return leaf_service(node, SERVICE, SimWorld, "sim")
@@ -66,7 +79,7 @@ class _SimAction(StatefulActionNode):
             self.action = self.world.cell.start_action(self.action_kind, target)
         except CellError as exc:
             raise self.fail(str(exc)) from None
-        self.world.publisher.publish()
+        self.world.report()
         return self._poll()
 
     def on_running(self) -> NodeStatus:
@@ -76,7 +89,7 @@ class _SimAction(StatefulActionNode):
     def on_halted(self) -> None:
         """Stop the robot; abandon its task."""
         self.world.cell.cancel(self.action)
-        self.world.publisher.publish()
+        self.world.report()
 
     def _poll(self) -> NodeStatus:
         s = self.world.cell.action_status(self.action)
