@@ -12,7 +12,11 @@ The backend keeps these entries current; this module only reads and checks them:
 ``tasks_done``      a list (or any iterable) of task ids finished by anyone; ids that are not
                     tasks of the document are ignored.
 ``human_landmarks`` optional ``{"shoulder": 1.41, "waist": 1.03, "knee": 0.48}`` (metres; a
-                    missing key keeps its default) or a sequence ``(shoulder, waist, knee)``.
+                    missing key keeps its default) or a sequence ``(shoulder, waist, knee)``;
+                    read whether or not the human is present (E is a task's lifting risk for
+                    a worker), missing or None means the defaults. While nobody is in
+                    the cell a backend restores what it held before anyone entered (the
+                    sim does), so E does not keep the landmarks of a worker who left.
 =================== ===================================================================
 
 A value of the wrong shape or type raises :class:`CostInputError` naming the key: that is a

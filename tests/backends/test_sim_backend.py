@@ -420,3 +420,22 @@ def test_a_worker_who_leaves_withdraws_every_claim() -> None:
         ("b", "w", "abandon"),
     ]
     assert cell.object_position("a") == [3.0, 0.0, 1.0]  # not reached yet: it stays where it was
+
+
+def test_after_the_worker_leaves_the_cost_model_uses_the_default_landmarks_again(tmp_path: Path) -> None:
+    # a short worker (other ergonomic zones than the default landmarks) in the cell from 1 s to 2 s
+    scenario = (
+        COOP.replace("stature: 1.75", "stature: 1.2")
+        .replace("presence: [[8.0, null]]", "presence: [[1.0, 2.0]]")
+        .replace("- {at: 9.0, claim: rotor}\n", "")
+        .replace("- {after: rotor, claim: gear1}\n", "")
+        .replace("intentions:\n", "intentions: []\n")
+    )
+    events = run_sim(tmp_path, PAPER / "experiment.xml", scenario, "--ticks", "41")
+    e_term = {e["tick"]: e["terms"]["E"] for e in events if e["event"] == "costs"}
+    before, inside, after = e_term[1], e_term[16], e_term[41]
+    assert inside != before  # the worker's own landmarks while they are in the cell …
+    assert after == before  # … and the defaults again once nobody is (issue 13, item 15)
+    bbs = {e["tick"]: e["values"] for e in events if e["event"] == "blackboard"}
+    assert bbs[16]["human_landmarks"] is not None
+    assert bbs[41].get("human_landmarks") is None

@@ -4,8 +4,13 @@
 
 * ``robot_position`` — ``[x, y, z]`` of the robot;
 * ``human_present`` — whether any worker is in the cell;
-* ``human_position`` and ``human_landmarks`` — of the first worker present (left as they were
-  while nobody is in the cell: the cost model reads them only while a worker is present);
+* ``human_position`` — of the first worker present (left as it was while nobody is in the
+  cell: the cost model reads it only while a worker is present);
+* ``human_landmarks`` — of the first worker present; while nobody is in the cell, what it held
+  before anyone entered (the scenario's ``blackboard`` value, else None: the cost model's
+  default landmarks). The cost model reads it whether or not anyone is present (E is the task's
+  lifting risk for a worker), so E is the same before anyone entered and after everyone left,
+  not computed with the landmarks of the worker who left last;
 * ``task_claims`` — task id → agent id (``robot`` for the robot's current task, a worker's id for
   the tasks the worker claimed and has not finished);
 * ``tasks_done`` — the tasks finished by anyone, in the order they were finished.
@@ -41,7 +46,10 @@ class WorldPublisher:
         self._robot: list[float] | None = None
         self._present: bool | None = None
         self._human: list[float] | None = None
-        self._landmarks: dict[str, float] | None = None
+        #: What ``human_landmarks`` holds while nobody is in the cell: the scenario's ``blackboard``
+        #: value, else nothing (the cost model's defaults).
+        self._absent_landmarks: object = bb.get(HUMAN_LANDMARKS, None)
+        self._landmarks: object = self._absent_landmarks
 
     def publish(self) -> None:
         """Write the cell's current state."""
@@ -60,10 +68,11 @@ class WorldPublisher:
             if human != self._human:
                 self._human = human
                 bb.set(HUMAN_POSITION, list(human) if human is not None else None)
-            landmarks = cell.human_landmarks
-            if landmarks != self._landmarks:
-                self._landmarks = landmarks
-                bb.set(HUMAN_LANDMARKS, dict(landmarks) if landmarks is not None else None)
+        landmarks = cell.human_landmarks if present else self._absent_landmarks
+        if landmarks != self._landmarks:
+            self._landmarks = landmarks
+            if landmarks is not None or bb.get(HUMAN_LANDMARKS, None) is not None:
+                bb.set(HUMAN_LANDMARKS, dict(landmarks) if isinstance(landmarks, dict) else landmarks)
         if cell.version != self._version:
             self._version = cell.version
             bb.set(TASK_CLAIMS, dict(cell.claims))
