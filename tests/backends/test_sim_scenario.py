@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 from costbt_backends.sim.scenario import (
     CODES,
     DEFAULT_LANDMARKS,
+    LIMITS,
     check_against_tasks,
     landmarks_for_stature,
     parse_scenario_text,
@@ -84,6 +85,7 @@ CASES: dict[str, tuple[str, tuple[int, int]]] = {
     "SIM006": ("duration: 60\nworkers:\n  - id: w\n    presence: [[75, null]]\n", (4, 17)),
     "SIM007": ("workers:\n  - id: w\n    intentions:\n      - {claim: rotor}\n", (4, 9)),
     "SIM008": ("workers:\n  - id: w\n  - id: w\n", (3, 9)),
+    "SIM009": ("robot: {start: [1.0e+308, 0, 0]}\n", (1, 17)),
 }
 
 
@@ -166,3 +168,81 @@ def test_a_bad_scenario_is_one_located_line_and_exit_1(tmp_path: Path, scenario:
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"{path}:") and f"error[{code}]" in lines[0]
     assert "Traceback" not in r.stdout + r.stderr
+
+
+# -- every number is finite and within its range, checked where it is read (issue 13, item 17) ----
+
+
+@pytest.mark.parametrize(
+    ("text", "code", "where"),
+    [
+        ("duration: 1.0e+300\n", "SIM009", (1, 11)),
+        ("period: 0.00001\n", "SIM009", (1, 9)),  # 30 million root ticks
+        ("duration: 86400\nperiod: 0.01\n", "SIM009", (2, 9)),
+        ("period: .inf\n", "SIM003", (1, 9)),
+        ("noise: .nan\n", "SIM003", (1, 8)),
+        ("noise: 1.0e+300\n", "SIM009", (1, 8)),
+        ("seed: 100000000000000000000\n", "SIM009", (1, 7)),
+        ("robot: {speed: 1.0e+300}\n", "SIM009", (1, 16)),
+        ("robot: {pick_time: 1.0e+300}\n", "SIM009", (1, 20)),
+        ("robot: {place_time: -.inf}\n", "SIM003", (1, 21)),
+        ("robot: {reach: 1.0e+5}\n", "SIM009", (1, 16)),
+        ("box: [0, 0, -1.0e+308]\n", "SIM009", (1, 13)),
+        ("locations: {home: [0, .inf, 0]}\n", "SIM003", (1, 23)),
+        ("locations: {home: [20000, 0, 0]}\n", "SIM009", (1, 20)),
+        ("tasks: {rotor: {position: [0, 1.0e+308, 0]}}\n", "SIM009", (1, 31)),
+        ("workers:\n  - {id: w, speed: 1.0e+9}\n", "SIM009", (2, 20)),
+        ("workers:\n  - {id: w, pick_time: 1.0e+300}\n", "SIM009", (2, 24)),
+        ("workers:\n  - {id: w, stature: 17.5}\n", "SIM009", (2, 22)),
+        ("workers:\n  - {id: w, landmarks: {shoulder: 1.0e+308}}\n", "SIM009", (2, 35)),
+        ("workers:\n  - {id: w, presence: [[0, 1.0e+300]]}\n", "SIM009", (2, 28)),
+        ("workers:\n  - {id: w, enters_at: [1.0e+308, 0, 0]}\n", "SIM009", (2, 25)),
+        ("workers:\n  - {id: w, intentions: [{at: 1.0e+300, claim: rotor}]}\n", "SIM009", (2, 31)),
+        ("blackboard: {w: [1, .inf]}\n", "SIM003", (1, 21)),
+    ],
+)
+def test_every_number_is_finite_and_in_range(text: str, code: str, where: tuple[int, int]) -> None:
+    diags = diagnostics_of(text)
+    assert [(d.code, d.span.line, d.span.column) for d in diags] == [(code, *where)], diags
+
+
+def test_the_limits_themselves_are_accepted() -> None:
+    s = parse_scenario_text(
+        "duration: 86400\nperiod: 0.0864\nrobot: {start: [10000, -10000, 0], speed: 100}\n"
+        "workers: [{id: w, stature: 3.0, presence: [[0, 86400]]}]\n",
+        "s.yaml",
+    )
+    assert s.duration == LIMITS["time"] and s.robot.start == (10_000.0, -10_000.0, 0.0)
+
+
+def test_a_huge_duration_is_refused_with_its_maximum() -> None:
+    (d,) = diagnostics_of("duration: 1.0e+300\n")
+    assert d.message == "duration must be <= 86400 (the maximum time), got 1e+300"
+
+
+@pytest.mark.parametrize(
+    "scenario",
+    ["robot: {start: [1.0e+308, 1.0, 0.8]}\n", "duration: 1.0e+300\n", "box: [1.0e+308, 0, 0.8]\n"],
+)
+def test_a_number_out_of_range_stops_the_run_before_it_starts(tmp_path: Path, scenario: str) -> None:
+    path = tmp_path / "huge.yaml"
+    path.write_text(scenario)
+    args = ["run", str(PAPER / "experiment.xml"), "--backend", "sim", "--scenario", str(path), "--ticks", "50"]
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 1, r.stdout + r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{path}:1:") and "error[SIM009]" in lines[0], lines
+
+
+# -- scenario errors come sorted by line and column (issue 13, item 21) ---------------------------
+
+
+def test_parse_errors_are_sorted_by_line() -> None:
+    # the duration is read first (the presence checks need it), yet it is reported in its place
+    text = "period: -1\nrobt: 1\nduration: -5\n"
+    assert [(d.code, d.span.line) for d in diagnostics_of(text)] == [("SIM004", 1), ("SIM002", 2), ("SIM004", 3)]
+
+
+def test_unknown_task_errors_are_sorted_by_line() -> None:
+    text = "workers:\n  - id: w\n    intentions: [{at: 1, claim: gear9}]\ntasks: {gear8: {position: [0, 0, 0]}}\n"
+    assert [(d.code, d.span.line) for d in diagnostics_of(text)] == [("SIM005", 3), ("SIM005", 4)]

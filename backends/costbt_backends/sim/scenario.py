@@ -26,8 +26,15 @@ blackboard: {weight_setting: 4}     # written to the root blackboard before tick
 ```
 
 :func:`parse_scenario_text` checks the shape of the file (codes ``SIM001``-``SIM004``,
-``SIM006``-``SIM008``); :func:`check_against_tasks` checks what needs the document: task ids that
-the document does not have (``SIM005``). Every diagnostic points at the offending key or value.
+``SIM006``-``SIM009``); :func:`check_against_tasks` checks what needs the document: task ids that
+the document does not have (``SIM005``). Every diagnostic points at the offending key or value, and
+they come sorted by line and column.
+
+Every number is checked where it is read: finite (no ``.inf``/``.nan``), not negative (times,
+speeds, …), and at most its maximum in :data:`LIMITS` (``SIM009``): coordinates within ±10 km,
+speeds up to 100 m/s, times and the duration up to one day (86 400 s), at most 1 000 000 root
+ticks (``duration / period``), heights up to 3 m, ``noise`` up to 10. Numbers in ``blackboard``
+values must be finite.
 """
 
 from __future__ import annotations
@@ -37,7 +44,7 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
+from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error, sort_key
 from costbt_dsl.frontends.yaml_located import LocatedYamlReader, is_number, read_located
 
 CODES: dict[str, str] = {
@@ -49,7 +56,22 @@ CODES: dict[str, str] = {
     "SIM006": "a worker's presence interval is malformed or starts after the end of the run",
     "SIM007": "a worker intention is malformed (needs at or after, and claim) or the policy is unknown",
     "SIM008": "a worker id is repeated or is the robot's id",
+    "SIM009": "a number is beyond its maximum (coordinates, speeds, times, duration, root ticks; see LIMITS)",
 }
+
+#: The largest value each kind of number may take (SIM009); every number of a file is also finite.
+#: They keep a run bounded and its arithmetic exact enough: no position so large that distances
+#: overflow into inf or NaN costs, no duration that runs (nearly) forever.
+LIMITS: dict[str, float] = {
+    "coordinate": 10_000.0,  # m, |x|, |y|, |z| of every position; also the robot's reach
+    "speed": 100.0,  # m/s
+    "time": 86_400.0,  # s: duration, period, pick/place times, presence, intention times (one day)
+    "ticks": 1_000_000,  # root ticks a run may take: duration / period
+    "height": 3.0,  # m: a worker's stature and landmarks
+    "noise": 10.0,  # relative standard deviation of pick and place times
+}
+#: The largest ``|seed|`` (a 64-bit integer).
+MAX_SEED = 2**63 - 1
 
 #: Policies a worker may follow when idle and present.
 POLICIES: tuple[str, ...] = ("none", "nearest-free")
@@ -174,11 +196,13 @@ class _Parser(LocatedYamlReader[Scenario]):
             out.append((key, k, v))
         return out
 
-    def number(self, node: yaml.Node, what: str, *, positive: bool = False, minimum: float = 0.0) -> float | None:
-        """A finite number ≥ ``minimum`` (> 0 when ``positive``)."""
+    def number(
+        self, node: yaml.Node, what: str, limit: str, *, positive: bool = False, minimum: float = 0.0
+    ) -> float | None:
+        """A finite number ≥ ``minimum`` (> 0 when ``positive``) and ≤ ``LIMITS[limit]``."""
         v = self.value(node)
         if not is_number(v):
-            self.err("SIM003", f"{what} must be a number, got {v!r}", node)
+            self.err("SIM003", f"{what} must be a finite number, got {v!r}", node)
             return None
         if positive and v <= 0:
             self.err("SIM004", f"{what} must be > 0, got {v!r}", node)
@@ -186,21 +210,42 @@ class _Parser(LocatedYamlReader[Scenario]):
         if v < minimum:
             self.err("SIM004", f"{what} must be >= {minimum:g}, got {v!r}", node)
             return None
+        if v > LIMITS[limit]:
+            self.err("SIM009", f"{what} must be <= {LIMITS[limit]:g} (the maximum {limit}), got {v!r}", node)
+            return None
         return float(v)
 
     def vec3(self, node: yaml.Node, what: str) -> Vec3 | None:
-        """``[x, y, z]`` metres."""
+        """``[x, y, z]`` metres, each finite and within ±``LIMITS["coordinate"]``."""
         if not isinstance(node, yaml.SequenceNode) or len(node.value) != 3:
             self.err("SIM003", f"{what} must be [x, y, z] (three numbers, metres)", node)
             return None
         out = []
+        biggest = LIMITS["coordinate"]
         for item in node.value:
             v = self.value(item)
             if not is_number(v):
-                self.err("SIM003", f"{what}: {v!r} is not a number", item)
+                self.err("SIM003", f"{what}: {v!r} is not a finite number", item)
+                return None
+            if abs(v) > biggest:
+                self.err("SIM009", f"{what}: {v!r} is beyond ±{biggest:g} m (the maximum coordinate)", item)
                 return None
             out.append(float(v))
         return (out[0], out[1], out[2])
+
+    def finite_values(self, node: yaml.Node, what: str) -> bool:
+        """Whether every number in ``node`` (any depth) is finite; SIM003 at the first one that is not."""
+        if isinstance(node, yaml.ScalarNode):
+            v = self.value(node)
+            if isinstance(v, float) and not math.isfinite(v):
+                self.err("SIM003", f"{what}: {v!r} is not a finite number", node)
+                return False
+            return True
+        if isinstance(node, yaml.SequenceNode):
+            return all(self.finite_values(item, what) for item in node.value)
+        if isinstance(node, yaml.MappingNode):
+            return all(self.finite_values(k, what) and self.finite_values(v, what) for k, v in node.value)
+        return True
 
     def text(self, node: yaml.Node, what: str) -> str | None:
         v = self.value(node)
@@ -216,15 +261,17 @@ class _Parser(LocatedYamlReader[Scenario]):
             if key == "start":
                 fields["start"] = self.vec3(v, "robot.start")
             elif key == "speed":
-                fields["speed"] = self.number(v, "robot.speed", positive=True)
+                fields["speed"] = self.number(v, "robot.speed", "speed", positive=True)
+            elif key == "reach":
+                fields[key] = self.number(v, "robot.reach", "coordinate")
             else:
-                fields[key] = self.number(v, f"robot.{key}")
+                fields[key] = self.number(v, f"robot.{key}", "time")
         return RobotSpec(**{k: x for k, x in fields.items() if x is not None})  # type: ignore[arg-type]
 
     def landmarks(self, node: yaml.Node, wid: str) -> tuple[float, float, float] | None:
         got = dict(zip(_LANDMARK_KEYS, DEFAULT_LANDMARKS, strict=True))
         for key, _k, v in self.mapping(node, f"worker '{wid}' landmarks", _LANDMARK_KEYS):
-            n = self.number(v, f"worker '{wid}' landmarks.{key}", positive=True)
+            n = self.number(v, f"worker '{wid}' landmarks.{key}", "height", positive=True)
             if n is not None:
                 got[key] = n
         s, w, k = got["shoulder"], got["waist"], got["knee"]
@@ -243,11 +290,11 @@ class _Parser(LocatedYamlReader[Scenario]):
             if not isinstance(item, yaml.SequenceNode) or len(item.value) != 2:
                 self.err("SIM006", f"worker '{wid}': a presence interval is [enter, leave] (leave may be null)", item)
                 continue
-            start = self.number(item.value[0], f"worker '{wid}' presence start")
+            start = self.number(item.value[0], f"worker '{wid}' presence start", "time")
             end_v = self.value(item.value[1])
             end: float | None = None
             if end_v is not None:
-                end = self.number(item.value[1], f"worker '{wid}' presence end")
+                end = self.number(item.value[1], f"worker '{wid}' presence end", "time")
                 if end is None:
                     continue
             if start is None:
@@ -285,7 +332,7 @@ class _Parser(LocatedYamlReader[Scenario]):
         for k, v in node.value:
             key = self.value(k)
             if key == "at":
-                at = self.number(v, f"worker '{wid}' intention 'at'")
+                at = self.number(v, f"worker '{wid}' intention 'at'", "time")
                 ok = ok and at is not None
             elif key == "after":
                 after = self.text(v, f"worker '{wid}' intention 'after'")
@@ -328,9 +375,10 @@ class _Parser(LocatedYamlReader[Scenario]):
         stature: float | None = None
         for key, _k, v in pairs:
             if key in ("speed", "pick_time", "place_time"):
-                fields[key] = self.number(v, f"worker '{wid}' {key}", positive=key == "speed")
+                limit = "speed" if key == "speed" else "time"
+                fields[key] = self.number(v, f"worker '{wid}' {key}", limit, positive=key == "speed")
             elif key == "stature":
-                stature = self.number(v, f"worker '{wid}' stature", positive=True)
+                stature = self.number(v, f"worker '{wid}' stature", "height", positive=True)
             elif key == "landmarks":
                 fields["landmarks"] = self.landmarks(v, wid)
             elif key == "presence":
@@ -361,23 +409,39 @@ class _Parser(LocatedYamlReader[Scenario]):
         fields: dict[str, object] = {}
         by_key = {key: v for key, _k, v in pairs}
         duration = 300.0
+        end = duration  # the end of the run as the presence checks see it (inf: unknown)
         if "duration" in by_key:
-            d = self.number(by_key["duration"], "duration", positive=True)
+            d = self.number(by_key["duration"], "duration", "time", positive=True)
             if d is not None:
-                duration = d
+                duration = end = d
+            else:
+                end = math.inf
         fields["duration"] = duration
+        if "period" in by_key:
+            period = self.number(by_key["period"], "period", "time", positive=True)
+            if period is not None and end < math.inf:
+                ticks = math.floor(duration / period + 1e-9) + 1
+                if ticks - 1 > LIMITS["ticks"]:
+                    self.err(
+                        "SIM009",
+                        f"duration / period is {ticks - 1} root ticks, more than {int(LIMITS['ticks'])}:"
+                        " lengthen the period or shorten the duration",
+                        by_key["period"],
+                    )
+                    period = None
+            fields["period"] = period
         locations: dict[str, Vec3] = {"box": (0.0, 0.0, 0.0)}
         for key, _k, v in pairs:
-            if key == "period":
-                fields["period"] = self.number(v, "period", positive=True)
-            elif key == "seed":
+            if key == "seed":
                 s = self.value(v)
                 if isinstance(s, bool) or not isinstance(s, int):
                     self.err("SIM003", f"seed must be an integer, got {s!r}", v)
+                elif abs(s) > MAX_SEED:
+                    self.err("SIM009", f"seed must be within ±{MAX_SEED} (a 64-bit integer), got {s!r}", v)
                 else:
                     fields["seed"] = s
             elif key == "noise":
-                fields["noise"] = self.number(v, "noise")
+                fields["noise"] = self.number(v, "noise", "noise")
             elif key == "tick_mode":
                 fields["tick_mode"] = self.tick_mode(v, "SIM003")
             elif key == "robot":
@@ -407,12 +471,13 @@ class _Parser(LocatedYamlReader[Scenario]):
                     self.err("SIM003", "workers must be a list", v)
                 else:
                     seen: dict[str, yaml.Node] = {}
-                    made = [self.worker(item, duration, seen) for item in v.value]
+                    made = [self.worker(item, end, seen) for item in v.value]
                     fields["workers"] = tuple(w for w in made if w is not None)
             elif key == "blackboard":
                 bb: dict[str, object] = {}
                 for bk, _bkn, bv in self.mapping(v, "blackboard", ()):
-                    bb[bk] = self.value(bv)
+                    if self.finite_values(bv, f"blackboard entry '{bk}'"):
+                        bb[bk] = self.value(bv)
                 fields["blackboard"] = bb
         fields["locations"] = locations
         kept = {k: x for k, x in fields.items() if x is not None}
@@ -420,8 +485,11 @@ class _Parser(LocatedYamlReader[Scenario]):
 
 
 def parse_scenario_text(text: str, path: str = "<scenario>") -> Scenario:
-    """Parse a scenario. Raises DiagnosticError listing every problem."""
-    return _Parser(path).parse_text(text)
+    """Parse a scenario. Raises DiagnosticError listing every problem, sorted by line and column."""
+    try:
+        return _Parser(path).parse_text(text)
+    except DiagnosticError as exc:
+        raise DiagnosticError(sorted(exc.diagnostics, key=sort_key)) from None
 
 
 def load_scenario(path: str) -> Scenario:
@@ -430,7 +498,7 @@ def load_scenario(path: str) -> Scenario:
 
 
 def check_against_tasks(scenario: Scenario, task_ids: list[str]) -> list[Diagnostic]:
-    """``SIM005`` for every task id the scenario names that the document does not have."""
+    """``SIM005`` for every task id the scenario names that the document does not have, sorted by line."""
     known = set(task_ids)
     listed = ", ".join(task_ids) or "none"
     out: list[Diagnostic] = []
@@ -449,4 +517,4 @@ def check_against_tasks(scenario: Scenario, task_ids: list[str]) -> list[Diagnos
             unknown(i.claim, i.claim_span, f"worker '{w.id}' claim")
             if i.after is not None:
                 unknown(i.after, i.after_span, f"worker '{w.id}' intention 'after'")
-    return out
+    return sorted(out, key=sort_key)
