@@ -161,9 +161,17 @@ def test_cooperative_worker_enters_and_takes_rotor_then_gear1(tmp_path: Path) ->
     assert costs_at(events, present["tick"] - 1)["weights"] == {"eta": 0.0, "rho": 1.0, "xi": 0.0, "upsilon": 0.0}
     switched = costs_at(events, present["tick"])
     assert switched["weights"] == {"eta": 0.51, "rho": 0.49, "xi": 0.6, "upsilon": 0.0}
-    # the stator becomes the cheapest task: far from the worker, near the robot, the worst lift
+    # the stator becomes the cheapest task; of the paper's three reasons (far from the worker, near
+    # the robot, the worst lift) the trace bears out only the ergonomic one: it is the worst lift,
+    # but the task farthest from the robot, and gear1 is farther from the worker (issue 13, item 22)
     c = switched["costs"]
     assert min(c, key=c.get) == "stator"
+    h, r, e_term = (switched["terms"][k] for k in "HRE")
+    assert min(e_term, key=e_term.get) == "stator"
+    assert max(r, key=r.get) == "stator"
+    assert min(h, key=h.get) == "gear1"
+    distances = {t: 0.51 * h[t] + 0.49 * r[t] for t in c}
+    assert min(distances, key=distances.get) == "gear1"  # the distances alone would choose gear1
     plan_then = first(events, lambda e: e["event"] == "plan" and e["tick"] >= present["tick"])
     assert plan_then["order"][0] == "stator"
     # the worker takes the rotor on the phone, then gear1; the robot leaves both to them
