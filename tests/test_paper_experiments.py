@@ -65,6 +65,31 @@ def worker_takes_laser(events: list[Event]) -> Event:
 
 # -- §III: the simulation, four weight settings ---------------------------------------------------
 
+#: Per scenario: the robot's plan at t = 0 and the tasks the robot boxes, in order (examples/README.md).
+SIMULATION_PLANS: dict[str, tuple[list[str], list[str]]] = {
+    "simulation-duration": (["box1", "laser", "press", "box2"], ["box1", "press", "box2"]),
+    "simulation-ergonomics": (["box1", "box2", "press", "laser"], ["box1", "box2", "press"]),
+    "simulation-distance": (["press", "box2", "laser", "box1"], ["press", "box2", "box1"]),
+    "simulation-mixed": (["press", "box1", "box2", "laser"], ["press", "box1", "box2"]),
+}
+
+
+def robot_sequence(events: list[Event]) -> list[str]:
+    return [e["task"] for e in tasks(events, "robot", "done")]
+
+
+def test_the_four_weight_settings_give_four_different_plans(tmp_path: Path) -> None:
+    # issue 13, item 23: as in the paper's Fig. 6a-d, each weight setting makes the robot do the
+    # tasks in another order; the worker always does the laser cutter
+    seen: dict[str, tuple[list[str], list[str]]] = {}
+    for scenario in SIMULATION_PLANS:
+        events = sim_trace(tmp_path, "simulation", scenario)
+        seen[scenario] = (plans(events)[0]["order"], robot_sequence(events))
+        assert [e["task"] for e in tasks(events, "worker", "done")] == ["laser"]
+    assert seen == SIMULATION_PLANS
+    assert len({tuple(sequence) for _, sequence in seen.values()}) == 4
+    assert len({tuple(first) for first, _ in seen.values()}) == 4
+
 
 def test_duration_only_fastest_first_and_replanned_when_the_worker_takes_the_laser(tmp_path: Path) -> None:
     events = sim_trace(tmp_path, "simulation", "simulation-duration")
@@ -79,8 +104,7 @@ def test_duration_only_fastest_first_and_replanned_when_the_worker_takes_the_las
     before = [p for p in plans(events) if p["tick"] < claim["tick"]][-1]
     replan = first(events, lambda e: e["event"] == "plan" and e["tick"] == claim["tick"])
     assert "laser" in before["order"] and "laser" not in replan["order"]  # … and leaves it when taken
-    robot_done = [e["task"] for e in tasks(events, "robot", "done")]
-    assert robot_done == [x for x in fastest_first if x != "laser"]
+    assert robot_sequence(events) == [x for x in fastest_first if x != "laser"]
     assert [e["task"] for e in tasks(events, "worker", "done")] == ["laser"]
 
 
@@ -98,6 +122,7 @@ def test_ergonomics_only_riskiest_for_the_worker_first(tmp_path: Path) -> None:
         assert is_subsequence(p["order"], order)
     assert any(p["tick"] == claim["tick"] and "laser" not in p["order"] for p in plans(events))
     assert tasks(events, "robot", "start")[0]["task"] == riskiest
+    assert robot_sequence(events) == [x for x in order if x != "laser"]
 
 
 def test_distance_farthest_from_the_worker_closest_to_the_robot_first(tmp_path: Path) -> None:
@@ -111,7 +136,13 @@ def test_distance_farthest_from_the_worker_closest_to_the_robot_first(tmp_path: 
     claim = worker_takes_laser(events)
     before = [p for p in plans(events) if p["tick"] < claim["tick"]][-1]
     at = first(events, lambda e: e["event"] == "plan" and e["tick"] == claim["tick"])
-    assert "laser" in before["order"] and "laser" not in at["order"]
+    assert "laser" in before["order"] and before["order"][-1] != "laser" and "laser" not in at["order"]
+    assert any(not is_subsequence(p["order"], plans(events)[0]["order"]) for p in plans(events))  # re-ordered
+    # once the press is boxed, box2 is cheaper on distances than box1 (the paper's "closest to the robot")
+    pressed = first(events, lambda e: e["event"] == "task" and e["task"] == "press" and e["phase"] == "done")
+    after = costs_at(events, pressed["tick"])["costs"]
+    assert after["box2"] < after["box1"]
+    assert robot_sequence(events) == ["press", "box2", "box1"]
 
 
 def test_mixed_laser_planned_last_plan_never_updated_ends_with_box2(tmp_path: Path) -> None:
@@ -121,7 +152,7 @@ def test_mixed_laser_planned_last_plan_never_updated_ends_with_box2(tmp_path: Pa
     assert order[-1] == "laser"
     for p in plans(events):  # never re-ordered: tasks only leave the plan
         assert is_subsequence(p["order"], order), p
-    robot_done = [e["task"] for e in tasks(events, "robot", "done")]
+    robot_done = robot_sequence(events)
     assert robot_done == order[:-1] and robot_done[-1] == "box2"
     assert [e["task"] for e in tasks(events, "worker", "done")] == ["laser"]
     assert not tasks(events, "robot", "abandon")

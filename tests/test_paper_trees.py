@@ -75,3 +75,11 @@ def test_simulation_every_weight_setting_runs_to_success(tmp_path: Path, setting
     weights = next(e["weights"] for e in events if e["event"] == "costs")
     expected = {1: (0, 0, 0, 1), 2: (0, 0, 1, 0), 3: (0.51, 0.49, 0, 0), 4: (0.51, 0.49, 0.6, 0.35)}[setting]
     assert tuple(weights.values()) == expected
+    # each setting plans the four tasks in its own order (the sim's plans at t = 0, examples/README.md)
+    first_plans = {
+        1: ["box1", "laser", "press", "box2"],
+        2: ["box1", "box2", "press", "laser"],
+        3: ["press", "box2", "laser", "box1"],
+        4: ["press", "box1", "box2", "laser"],
+    }
+    assert next(e["order"] for e in events if e["event"] == "plan") == first_plans[setting]

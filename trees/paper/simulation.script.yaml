@@ -8,7 +8,7 @@ blackboard:
   weight_setting: 4
   robot_position: [1.0, 1.0, 0.8]
   human_present: true
-  human_position: [2.8, -0.7, 0.0]
+  human_position: [3.6, -0.9, 0.0]
   task_claims: {}
   tasks_done: []
 leaves:

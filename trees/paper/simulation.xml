@@ -10,10 +10,13 @@
     3: travel distances   (eta = .51, rho = .49)            Fig. 7 / 6c
     4: mixed              (eta = .51, rho = .49, xi = .6, upsilon = .35)   Fig. 8 / 6d
   Positions, weights and durations are NOT in the paper: values chosen for this file so that the
-  paper's four plans (Fig. 6) come out in the sim (metres, z = height; kg; seconds). The layout
-  (trees/paper/simulation-*.scenario.yaml and examples/README.md have the diagram): the workbench
-  along y = 0 with the press (x = 0.5) and the laser cutter (x = 2.5), the shelf at x = 3.5 with
-  box1 high (1.6 m) and box2 low (0.3 m); the worker's station in front of the laser cutter.
+  four settings give four different robot plans in the sim, with the paper's narratives (Fig. 6;
+  metres, z = height; kg; seconds). The layout (trees/paper/simulation-*.scenario.yaml and
+  examples/README.md have the diagram and the plans): the workbench along y = 0 with the press
+  (x = 0.5) and the laser cutter (x = 2.5); the shelf at x = 3.5 with box1 on its top shelf
+  (1.6 m) at y = 0.4 and box2 on its bottom shelf (0.3 m) at y = 1.8; the worker's station next
+  to the laser cutter. The robot's mean durations make box1 the fastest task, then the laser
+  cutter, the press and box2.
 -->
 <root BTCPP_format="4" main_tree_to_execute="Simulation" xmlns:costbt="https://costbt.dev/xml/1">
   <BehaviorTree ID="Simulation">
@@ -38,13 +41,13 @@
   </BehaviorTree>
 
   <costbt:Tasks>
-    <costbt:Task id="press" position="0.5;0.0;0.95" weight="4.0" duration="30" mean_duration="robot:33;human:30"
+    <costbt:Task id="press" position="0.5;0.0;0.95" weight="4.0" duration="30" mean_duration="robot:39;human:30"
                  horizontal="far" twist="false" lifts_per_minute="2" hours_per_day="2"/>
     <costbt:Task id="laser" position="2.5;0.0;0.95" weight="1.0" duration="30" mean_duration="robot:36;human:30"
                  horizontal="close" twist="false" lifts_per_minute="2" hours_per_day="2"/>
-    <costbt:Task id="box1" position="3.5;1.0;1.60" weight="10.0" duration="20" mean_duration="robot:26;human:20"
+    <costbt:Task id="box1" position="3.5;0.4;1.60" weight="10.0" duration="20" mean_duration="robot:22;human:20"
                  horizontal="far" twist="false" lifts_per_minute="1" hours_per_day="2"/>
-    <costbt:Task id="box2" position="3.5;1.0;0.30" weight="8.0" duration="20" mean_duration="robot:30;human:20"
+    <costbt:Task id="box2" position="3.5;1.8;0.30" weight="8.0" duration="20" mean_duration="robot:30;human:20"
                  horizontal="far" twist="true" lifts_per_minute="1" hours_per_day="2"/>
   </costbt:Tasks>
   <costbt:CostModel terms="H;R;E;T" epsilon="0.001" ergonomics="wisha"/>
