@@ -4,6 +4,7 @@ to the worker, leaves failing when the world says so, the programmatic session, 
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 import threading
@@ -342,6 +343,10 @@ def test_the_cell_refuses_what_cannot_be_done() -> None:
     first = cell.start_action("move", "a")
     second = cell.start_action("move", "box")
     assert cell.action_status(first) == CANCELLED and cell.action_status(second) == RUNNING
+    for bad in (float("nan"), float("inf"), -0.1):  # a NaN step would make every position NaN
+        with pytest.raises(CellError, match="finite|backwards"):
+            cell.step(bad)
+    assert cell.time == 0.0 and all(math.isfinite(v) for v in cell.robot_position)
 
 
 def test_cell_presence_and_claims() -> None:

@@ -471,7 +471,13 @@ class Cell:
 
     # -- time ---------------------------------------------------------------------------------
     def step(self, dt: float) -> None:
-        """Move time on by ``dt`` seconds (see the module docstring)."""
+        """Move time on by ``dt`` seconds (see the module docstring).
+
+        Raises:
+            CellError: ``dt`` is negative, infinite or NaN.
+        """
+        if not math.isfinite(dt):
+            raise CellError(f"a time step must be a finite number of seconds, got {dt!r}")
         if dt < 0:
             raise CellError("time cannot go backwards")
         self.time += dt
