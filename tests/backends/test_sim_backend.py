@@ -4,6 +4,7 @@ to the worker, leaves failing when the world says so, the programmatic session, 
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 import threading
@@ -172,16 +173,19 @@ def test_a_claim_while_the_robot_carries_the_object_makes_it_put_it_down(tmp_pat
         "- {at: 9.0, claim: rotor}", "- {at: 5.0, claim: gear2}"
     )
     events = run_sim(tmp_path, PAPER / "experiment.xml", scenario)
-    abandon = next(e for e in events if e["event"] == "task" and e["phase"] == "abandon")
+    at = next(i for i, e in enumerate(events) if e["event"] == "task" and e["phase"] == "abandon")
+    abandon = events[at]
     assert (abandon["task"], abandon["agent"]) == ("gear2", "robot")
-    robot = [e for e in events if e["event"] == "agent" and e["agent"] == "robot"]
-    held = [e for e in robot if e["tick"] <= abandon["tick"]][-1]
+    robot = [(i, e) for i, e in enumerate(events) if e["event"] == "agent" and e["agent"] == "robot"]
+    held = [e for i, e in robot if i < at][-1]
     assert held["carrying"] == "gear2"
-    after = next(e for e in robot if e["tick"] > held["tick"])
-    assert after["carrying"] is None
+    # the put-down is reported in the abandon's tick, right after it (issue 13, item 14)
+    put_down = next(e for i, e in robot if i > at)
+    assert put_down["tick"] == abandon["tick"] and put_down["carrying"] is None
+    assert put_down["position"] == held["position"]
     worker = [e for e in events if e["event"] == "agent" and e["agent"] == "worker"]
     picked = next(i for i, e in enumerate(worker) if e["carrying"] == "gear2")
-    assert worker[picked - 1]["position"][:2] == held["position"][:2]  # picked up where it was put down
+    assert worker[picked - 1]["position"][:2] == put_down["position"][:2]  # picked up where it was put down
     assert ("gear2", "worker", "done") in tasks(events)
     assert events[-1]["status"] == "SUCCESS"
 
@@ -339,6 +343,10 @@ def test_the_cell_refuses_what_cannot_be_done() -> None:
     first = cell.start_action("move", "a")
     second = cell.start_action("move", "box")
     assert cell.action_status(first) == CANCELLED and cell.action_status(second) == RUNNING
+    for bad in (float("nan"), float("inf"), -0.1):  # a NaN step would make every position NaN
+        with pytest.raises(CellError, match="finite|backwards"):
+            cell.step(bad)
+    assert cell.time == 0.0 and all(math.isfinite(v) for v in cell.robot_position)
 
 
 def test_cell_presence_and_claims() -> None:
@@ -417,3 +425,22 @@ def test_a_worker_who_leaves_withdraws_every_claim() -> None:
         ("b", "w", "abandon"),
     ]
     assert cell.object_position("a") == [3.0, 0.0, 1.0]  # not reached yet: it stays where it was
+
+
+def test_after_the_worker_leaves_the_cost_model_uses_the_default_landmarks_again(tmp_path: Path) -> None:
+    # a short worker (other ergonomic zones than the default landmarks) in the cell from 1 s to 2 s
+    scenario = (
+        COOP.replace("stature: 1.75", "stature: 1.2")
+        .replace("presence: [[8.0, null]]", "presence: [[1.0, 2.0]]")
+        .replace("- {at: 9.0, claim: rotor}\n", "")
+        .replace("- {after: rotor, claim: gear1}\n", "")
+        .replace("intentions:\n", "intentions: []\n")
+    )
+    events = run_sim(tmp_path, PAPER / "experiment.xml", scenario, "--ticks", "41")
+    e_term = {e["tick"]: e["terms"]["E"] for e in events if e["event"] == "costs"}
+    before, inside, after = e_term[1], e_term[16], e_term[41]
+    assert inside != before  # the worker's own landmarks while they are in the cell …
+    assert after == before  # … and the defaults again once nobody is (issue 13, item 15)
+    bbs = {e["tick"]: e["values"] for e in events if e["event"] == "blackboard"}
+    assert bbs[16]["human_landmarks"] is not None
+    assert bbs[41].get("human_landmarks") is None

@@ -4,7 +4,9 @@ The cell knows nothing about behavior trees: the sim leaves drive it, and so can
 (the ROS 2 robot process serves ExecuteTask goals with it). Its small API:
 
 * ``Cell(scenario, tasks, human_tasks, seed)`` builds it; ``cell.sink`` receives ``task`` events
-  (``sink("task", task=…, agent=…, phase=…)``, phases ``claim``/``start``/``done``/``abandon``).
+  (``sink("task", task=…, agent=…, phase=…)``, phases ``claim``/``start``/``done``/``abandon``);
+  the sim's :class:`~costbt_backends.sim.leaves.SimWorld` sends the ``agent`` events of
+  :meth:`agent_changes` through it too.
 * ``start_action(kind, target)`` starts a robot action and returns its id; kinds: ``move`` (to a
   task's object or a named location such as ``box``), ``pick`` / ``place`` (a task id: its
   object), ``pick_and_place`` (move to the object, pick, move to ``box``, place). A new action
@@ -469,7 +471,13 @@ class Cell:
 
     # -- time ---------------------------------------------------------------------------------
     def step(self, dt: float) -> None:
-        """Move time on by ``dt`` seconds (see the module docstring)."""
+        """Move time on by ``dt`` seconds (see the module docstring).
+
+        Raises:
+            CellError: ``dt`` is negative, infinite or NaN.
+        """
+        if not math.isfinite(dt):
+            raise CellError(f"a time step must be a finite number of seconds, got {dt!r}")
         if dt < 0:
             raise CellError("time cannot go backwards")
         self.time += dt
