@@ -1,7 +1,8 @@
 """Every way the server refuses a request: a short code, the HTTP status and what it means.
 
-A refused request gets ``{"error": CODE, "message": …}`` with the status below, and one warning
-line in the ``costbt.gui`` log naming the method, path, client, status and code.
+A refused request gets ``{"error": CODE, "message": …}`` with the status below, and a warning line
+in the ``costbt.gui`` log naming the method, path, client, status and code (aggregated: the first
+of each client and code per minute, then a count; see :mod:`costbt_dsl.gui.refusal_log`).
 """
 
 from __future__ import annotations
@@ -24,9 +25,13 @@ CODES: dict[str, str] = {
     "task-done": "the task is already done (409)",
     "already-claimed": "the task is already claimed by a worker, or a claim of it is pending (409)",
     "robot-holds": "the robot carries the task's object (409)",
-    "run-over": "the run has ended; nothing can be claimed (409)",
+    "run-over": "the run has ended; nothing can be claimed, given back or switched (409)",
+    "not-present": "the worker is not in the cell: a claim needs them in it (409)",
+    "not-holder": "the worker does not hold the task they try to give back (409)",
+    "release-unsupported": "the backend cannot give a claim back from the page (ros2) (409)",
     "presence-read-only": "the backend reads presence from the robot's sensors; the page cannot switch it (409)",
-    "rate-limited": "too many claims from this client; retry after the Retry-After seconds (429)",
+    "rate-limited": "too many claims, presence changes or refused requests from this client; retry after"
+    " the Retry-After seconds (429)",
     "no-diagram": "the tree could not be drawn (graphviz's dot is missing or failed) (503)",
 }
 
@@ -45,6 +50,9 @@ STATUS: dict[str, int] = {
     "already-claimed": 409,
     "robot-holds": 409,
     "run-over": 409,
+    "not-present": 409,
+    "not-holder": 409,
+    "release-unsupported": 409,
     "presence-read-only": 409,
     "rate-limited": 429,
     "no-diagram": 503,

@@ -11,11 +11,14 @@ Routes (every one behind :class:`~costbt_dsl.gui.access.AccessMiddleware`):
                              ``trace`` message per trace flush ``{"seq", "state", "events"}``
 ``/api/tree.svg``    GET     the tree, nodes tagged with ``data-path``
 ``/api/claim``       POST    ``{"worker": id, "task": id}`` → 202; the session queues the claim
+``/api/release``     POST    ``{"worker": id, "task": id}`` → 202; the worker gives the task back
 ``/api/presence``    POST    ``{"worker": id, "present": bool}`` → 202
 ==================== ======= ================================================================
 
 Refusals are JSON ``{"error": code, "message": …}`` with the status of
-:data:`costbt_dsl.gui.api_errors.STATUS`, each logged.
+:data:`costbt_dsl.gui.api_errors.STATUS`, logged through a :class:`RefusalLog` (aggregated).
+The first ``state`` message of a stream and ``/api/state`` come from a :class:`SnapshotCache`:
+built off the event loop, once per trace batch, whatever the number of clients.
 """
 
 from __future__ import annotations
@@ -36,11 +39,13 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, Response, StreamingResponse
 from starlette.routing import Route
 
-from costbt_dsl.gui.access import LOG, AccessMiddleware, client_host
+from costbt_dsl.gui.access import LOG, TOKEN_SCOPE_KEY, AccessMiddleware, client_host
 from costbt_dsl.gui.api_errors import ApiError
 from costbt_dsl.gui.events import CLOSED, OVERFLOW, TraceFanout
+from costbt_dsl.gui.refusal_log import RefusalLog
 from costbt_dsl.gui.security import RateLimiter, TokenPolicy
 from costbt_dsl.gui.session_protocol import IntentionError, LiveSession
+from costbt_dsl.gui.snapshot_cache import SnapshotCache
 from costbt_dsl.gui.tree_svg import TreeDrawing
 
 __all__ = ["ServeConfig", "create_app"]
@@ -58,8 +63,13 @@ class ServeConfig:
     Attributes:
         token: the access token (None: only loopback clients get in).
         loopback_exempt: loopback clients that address a loopback host need no token.
-        claim_rate: claims per second a client may make, sustained.
-        claim_burst: claims a client may make at once.
+        claim_rate: claims (and releases) per second a client may make, sustained.
+        claim_burst: claims (and releases) a client may make at once.
+        presence_rate: presence changes per second a client may make, sustained.
+        presence_burst: presence changes a client may make at once.
+        failure_rate: failed token checks per second a client may make, sustained; beyond them
+            it is refused ``rate-limited`` without its token being checked.
+        failure_burst: failed token checks a client may make at once.
         max_body: the largest request body accepted, in bytes.
     """
 
@@ -67,6 +77,10 @@ class ServeConfig:
     loopback_exempt: bool = True
     claim_rate: float = 0.5
     claim_burst: int = 4
+    presence_rate: float = 0.5
+    presence_burst: int = 4
+    failure_rate: float = 1.0
+    failure_burst: int = 10
     max_body: int = 4096
 
 
@@ -86,10 +100,15 @@ def create_app(
         fanout: the stream the session writes its trace into (holds the live state).
         drawing: the tree's SVG (None: not drawn).
         config: the token and limits.
-        clock: monotonic seconds for the rate limiter.
+        clock: monotonic seconds for the rate limiters and the refusal log's windows.
         start_session: start the session's ticking at startup (tests that step it by hand say False).
     """
-    handlers = _Handlers(session, fanout, drawing, config, RateLimiter(config.claim_rate, config.claim_burst, clock))
+    refusals = RefusalLog(LOG, clock=clock)
+    limits = _Limits(
+        claims=RateLimiter(config.claim_rate, config.claim_burst, clock),
+        presence=RateLimiter(config.presence_rate, config.presence_burst, clock),
+    )
+    handlers = _Handlers(session, fanout, drawing, config, limits)
 
     @contextlib.asynccontextmanager
     async def lifespan(app: Starlette) -> AsyncIterator[None]:
@@ -100,6 +119,14 @@ def create_app(
         finally:
             fanout.close()
             await asyncio.to_thread(session.stop)
+            refusals.flush()
+
+    async def api_error(request: Request, exc: Exception) -> Response:
+        assert isinstance(exc, ApiError)
+        refusals.refused(
+            request.method, request.url.path, client_host(request.scope) or "?", exc.status, exc.code, exc.message
+        )
+        return JSONResponse({"error": exc.code, "message": exc.message}, exc.status, headers=exc.headers)
 
     routes = [
         Route("/", handlers.page("index.html"), methods=["GET"]),
@@ -109,29 +136,27 @@ def create_app(
         Route("/api/events", handlers.events, methods=["GET"]),
         Route("/api/tree.svg", handlers.tree_svg, methods=["GET"]),
         Route("/api/claim", handlers.claim, methods=["POST"]),
+        Route("/api/release", handlers.release, methods=["POST"]),
         Route("/api/presence", handlers.presence, methods=["POST"]),
     ]
     policy = TokenPolicy(config.token, config.loopback_exempt)
-    return Starlette(
-        routes=routes,
-        middleware=[Middleware(AccessMiddleware, policy=policy)],
-        exception_handlers={ApiError: _api_error},
-        lifespan=lifespan,
-    )
+    failures = RateLimiter(config.failure_rate, config.failure_burst, clock)
+    access = Middleware(AccessMiddleware, policy=policy, refusals=refusals, failures=failures, pages=PAGES)
+    app = Starlette(routes=routes, middleware=[access], exception_handlers={ApiError: api_error}, lifespan=lifespan)
+    app.state.snapshots = handlers.snapshots  # how many snapshots were built, and where (tests)
+    return app
 
 
-async def _api_error(request: Request, exc: Exception) -> Response:
-    assert isinstance(exc, ApiError)
-    LOG.warning(
-        "refused %s %s from %s: %d %s: %s",
-        request.method,
-        request.url.path,
-        client_host(request.scope) or "?",
-        exc.status,
-        exc.code,
-        exc.message,
-    )
-    return JSONResponse({"error": exc.code, "message": exc.message}, exc.status, headers=exc.headers)
+#: The pages' paths (a ``?token=`` on them is moved into the cookie by a redirect).
+PAGES = frozenset({"/", "/operator"})
+
+
+@dataclass(frozen=True)
+class _Limits:
+    """The per-client rate limits of the state-changing requests."""
+
+    claims: RateLimiter
+    presence: RateLimiter
 
 
 def _static_files() -> dict[str, tuple[bytes, str]]:
@@ -153,15 +178,16 @@ class _Handlers:
         fanout: TraceFanout,
         drawing: TreeDrawing | None,
         config: ServeConfig,
-        limiter: RateLimiter,
+        limits: _Limits,
     ) -> None:
         self.session = session
         self.fanout = fanout
         self.state = fanout.state
         self.drawing = drawing
         self.config = config
-        self.limiter = limiter
+        self.limits = limits
         self.assets = _static_files()
+        self.snapshots = SnapshotCache(self._build_snapshot, lambda: self.state.seq)
 
     # -- pages -----------------------------------------------------------------------------
     def page(self, name: str) -> Callable[[Request], Any]:
@@ -169,6 +195,9 @@ class _Handlers:
 
         async def handler(request: Request) -> Response:
             body, media = self.assets[name]
+            token = request.scope.get(TOKEN_SCOPE_KEY)
+            if isinstance(token, str):  # opened with the token: the script sends it on its POSTs
+                body = body.replace(b"</head>", f'<meta name="costbt-token" content="{token}">\n</head>'.encode(), 1)
             return Response(body, media_type=media, headers=_NO_CACHE)
 
         return handler
@@ -184,14 +213,18 @@ class _Handlers:
     # -- state -----------------------------------------------------------------------------
     async def get_state(self, request: Request) -> Response:
         """The live state."""
-        return JSONResponse(self._snapshot(), headers=_NO_CACHE)
+        text = await self.snapshots.get()
+        return Response(text, media_type="application/json", headers=_NO_CACHE)
 
-    def _snapshot(self) -> dict[str, Any]:
+    def _build_snapshot(self) -> tuple[int, str]:
+        """The full snapshot as JSON text and the ``seq`` it holds (on a worker thread)."""
         snap = self.state.snapshot()
-        snap["period"] = self.session.info.period
-        snap["presence_settable"] = self.session.info.presence_settable
+        info = self.session.info
+        snap["period"] = info.period
+        snap["presence_settable"] = info.presence_settable
+        snap["releasable"] = info.releasable
         snap["diagram"] = self.drawing is not None and self.drawing.svg is not None
-        return snap
+        return int(snap["seq"]), json.dumps(snap, separators=(",", ":"), allow_nan=False, default=str)
 
     async def tree_svg(self, request: Request) -> Response:
         """The tree's SVG, nodes tagged with their paths."""
@@ -203,7 +236,11 @@ class _Handlers:
     async def events(self, request: Request) -> Response:
         """The event stream: a ``state`` snapshot, then the trace as it is written."""
         sub = self.fanout.subscribe(asyncio.get_running_loop())
-        first = json.dumps(self._snapshot(), separators=(",", ":"), allow_nan=False, default=str)
+        try:
+            first = await self.snapshots.get()
+        except BaseException:
+            self.fanout.unsubscribe(sub)
+            raise
 
         async def stream() -> AsyncIterator[str]:
             try:
@@ -230,21 +267,15 @@ class _Handlers:
 
     # -- intentions ------------------------------------------------------------------------
     async def claim(self, request: Request) -> Response:
-        """Queue a worker's claim of a task."""
-        wait = self.limiter.acquire(client_host(request.scope) or "?")
-        if wait > 0:
-            raise ApiError(
-                "rate-limited",
-                f"too many claims; retry in {wait:.1f} s",
-                {"Retry-After": str(max(1, math.ceil(wait)))},
-            )
+        """Queue a worker's claim of a task (the worker must be in the cell)."""
+        _limit(self.limits.claims, request, "claims")
         body = await self._json_object(request, {"worker": str, "task": str})
         worker, task = body["worker"], body["task"]
         self._known_worker(worker)
         # No await between the check and note_pending: two claims of one task cannot both pass.
-        refusal = self.state.claim_refusal(task)
+        refusal = self.state.claim_refusal(task, worker)
         if refusal is not None:
-            raise ApiError(refusal, _REFUSALS[refusal].format(task=task))
+            raise ApiError(refusal, _REFUSALS[refusal].format(task=task, worker=worker))
         try:
             self.session.claim(worker, task)
         except IntentionError as exc:
@@ -253,17 +284,41 @@ class _Handlers:
         LOG.info("claim %s by %s from %s", task, worker, client_host(request.scope) or "?")
         return JSONResponse({"accepted": True, "worker": worker, "task": task, "tick": self.state.tick}, 202)
 
+    async def release(self, request: Request) -> Response:
+        """Queue a worker giving back a task they hold (or whose claim is still pending)."""
+        _limit(self.limits.claims, request, "claims")
+        body = await self._json_object(request, {"worker": str, "task": str})
+        worker, task = body["worker"], body["task"]
+        self._known_worker(worker)
+        if not self.session.info.releasable:
+            raise ApiError("release-unsupported", _REFUSALS["release-unsupported"].format(task=task, worker=worker))
+        refusal = self.state.release_refusal(task, worker)
+        if refusal is not None:
+            raise ApiError(refusal, _REFUSALS[refusal].format(task=task, worker=worker))
+        try:
+            self.session.release(worker, task)
+        except IntentionError as exc:
+            raise ApiError("unknown-task", str(exc)) from None
+        self.state.note_release(task, worker)
+        LOG.info("release of %s by %s from %s", task, worker, client_host(request.scope) or "?")
+        return JSONResponse({"accepted": True, "worker": worker, "task": task, "tick": self.state.tick}, 202)
+
     async def presence(self, request: Request) -> Response:
         """Queue a change of a worker's presence."""
+        _limit(self.limits.presence, request, "presence changes")
         body = await self._json_object(request, {"worker": str, "present": bool})
         worker, present = body["worker"], body["present"]
         self._known_worker(worker)
         if not self.session.info.presence_settable:
             raise ApiError("presence-read-only", "presence comes from the robot's sensors (/costbt/human/present)")
+        refusal = self.state.presence_refusal()
+        if refusal is not None:
+            raise ApiError(refusal, _REFUSALS[refusal].format(task="", worker=worker))
         try:
             self.session.set_present(worker, present)
         except IntentionError as exc:
             raise ApiError("unknown-worker", str(exc)) from None
+        self.state.note_presence(worker, present)
         LOG.info("presence of %s set to %s from %s", worker, present, client_host(request.scope) or "?")
         return JSONResponse({"accepted": True, "worker": worker, "present": present, "tick": self.state.tick}, 202)
 
@@ -282,6 +337,8 @@ class _Handlers:
             data = json.loads(raw.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ApiError("bad-json", f"the body is not JSON: {exc}") from None
+        except RecursionError:  # '[[[[…' deeper than the parser's stack: bad input, not a server error
+            raise ApiError("bad-json", "the body is nested too deeply") from None
         if not isinstance(data, dict):
             raise ApiError("bad-body", f"expected a JSON object with {', '.join(fields)}")
         unknown = sorted(set(data) - set(fields))
@@ -305,8 +362,20 @@ _REFUSALS: dict[str, str] = {
     "task-done": "task {task!r} is already done",
     "already-claimed": "task {task!r} is already claimed",
     "robot-holds": "the robot is carrying {task!r}",
-    "run-over": "the run has ended",
+    "run-over": "the run has ended: nothing more will happen in it",
+    "not-present": '{worker} is not in the cell: switch on "I\'m in the cell" before taking a task',
+    "not-holder": "{worker} does not hold {task!r}",
+    "release-unsupported": "on ros2 a claim cannot be given back from the page: the robot's worker keeps it",
 }
+
+
+def _limit(limiter: RateLimiter, request: Request, what: str) -> None:
+    """Take one request of the client's bucket, or raise ``rate-limited`` with Retry-After."""
+    wait = limiter.acquire(client_host(request.scope) or "?")
+    if wait > 0:
+        raise ApiError(
+            "rate-limited", f"too many {what}; retry in {wait:.1f} s", {"Retry-After": str(max(1, math.ceil(wait)))}
+        )
 
 
 async def _read_body(request: Request, limit: int) -> bytes:

@@ -12,14 +12,42 @@ from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-__all__ = ["COST_HISTORY", "TRACE_TAIL", "LiveState"]
+__all__ = ["COST_HISTORY", "TRACE_TAIL", "CostHistory", "LiveState"]
 
-#: ``costs`` events kept for the chart (the oldest are dropped first).
-COST_HISTORY = 2000
+#: Points of cost history kept for the chart of a page that connects late, spanning the whole run.
+COST_HISTORY = 300
 #: Trace events kept for a page that connects late.
-TRACE_TAIL = 400
+TRACE_TAIL = 200
 
 ROBOT = "robot"
+
+
+class CostHistory:
+    """At most ``limit`` cost points spanning the whole run: when full, every other point is dropped
+    and only every ``stride``-th evaluation is kept from then on (the stride doubles each time).
+
+    A page that connects late gets the run's shape at a coarser resolution, in a size that does not
+    grow with the run's length; the live batches after it carry every evaluation.
+    """
+
+    def __init__(self, limit: int = COST_HISTORY) -> None:
+        self.limit = max(2, limit)
+        self.points: list[dict[str, Any]] = []
+        self.stride = 1
+        self._seen = 0
+
+    def add(self, point: dict[str, Any]) -> None:
+        """Offer one evaluation's point."""
+        self._seen += 1
+        if (self._seen - 1) % self.stride:
+            return
+        self.points.append(point)
+        if len(self.points) >= self.limit:
+            self.points = self.points[::2]
+            self.stride *= 2
+
+    def __len__(self) -> int:
+        return len(self.points)
 
 
 class LiveState:
@@ -54,9 +82,12 @@ class LiveState:
         self.root: str | None = None
         self.finished: dict[str, Any] | None = None
         self.error: str | None = None
-        self.cost_history: deque[dict[str, Any]] = deque(maxlen=COST_HISTORY)
+        self.cost_history = CostHistory()
         self.trace_tail: deque[dict[str, Any]] = deque(maxlen=TRACE_TAIL)
         self.pending_claims: dict[str, str] = {}
+        self.pending_releases: dict[str, str] = {}
+        #: The presence the page last asked for, per worker (the sim keeps it from then on).
+        self.presence_set: dict[str, bool] = {}
 
     # -- writing (the tree's thread) ---------------------------------------------------------
     def apply(self, events: Iterable[Mapping[str, Any]], seq: int = 0) -> None:
@@ -75,7 +106,7 @@ class LiveState:
         if kind == "costs":
             self.weights = dict(ev.get("weights") or {})
             self.costs = dict(ev.get("costs") or {})
-            self.cost_history.append({"tick": self.tick, "time": self.time, "costs": self.costs})
+            self.cost_history.add({"tick": self.tick, "time": self.time, "costs": self.costs})
         elif kind == "plan":
             order = [str(t) for t in ev.get("order") or []]
             self.plans[str(ev.get("path"))] = order
@@ -97,6 +128,8 @@ class LiveState:
             self.error = str(ev.get("message"))
         elif kind == "end":
             self.finished = {"ticks": ev.get("ticks"), "status": ev.get("status")}
+            self.pending_claims.clear()  # nothing queued is applied after the end
+            self.pending_releases.clear()
 
     def _task(self, task: str, agent: str, phase: str) -> None:
         if phase in ("claim", "start"):
@@ -114,12 +147,18 @@ class LiveState:
         elif phase == "abandon":
             if self.claims.get(task) == agent:
                 del self.claims[task]
+            if self.pending_releases.get(task) == agent:
+                del self.pending_releases[task]
             if agent == ROBOT and self.robot_task == task:
                 self.robot_task = None
 
-    # -- claims from the page (the server's thread) ------------------------------------------
-    def claim_refusal(self, task: str) -> str | None:
-        """Why ``task`` cannot be claimed now (an error code of :mod:`costbt_dsl.gui.api_errors`), or None."""
+    # -- intentions from the page (the server's thread) --------------------------------------
+    def claim_refusal(self, task: str, worker: str) -> str | None:
+        """Why ``worker`` cannot claim ``task`` now (an error code of :mod:`costbt_dsl.gui.api_errors`), or None.
+
+        A worker must be in the cell to claim: a claim from outside would be held with nobody to do
+        the task (the robot leaves it out of its plan), so it is refused (``not-present``).
+        """
         with self._lock:
             if task not in self.tasks:
                 return "unknown-task"
@@ -134,7 +173,41 @@ class LiveState:
                 return "already-claimed"
             if self.robot_carrying() == task:
                 return "robot-holds"
+            if not self._present(worker):
+                return "not-present"
             return None
+
+    def release_refusal(self, task: str, worker: str) -> str | None:
+        """Why ``worker`` cannot give ``task`` back now (an error code), or None."""
+        with self._lock:
+            if task not in self.tasks:
+                return "unknown-task"
+            if self._over():
+                return "run-over"
+            if task in self.done:
+                return "task-done"
+            if task in self.pending_releases:
+                return "not-holder"
+            if self.claims.get(task) != worker and self.pending_claims.get(task) != worker:
+                return "not-holder"
+            return None
+
+    def presence_refusal(self) -> str | None:
+        """Why presence cannot be switched now (an error code), or None."""
+        with self._lock:
+            return "run-over" if self._over() else None
+
+    def worker_present(self, worker: str) -> bool:
+        """Whether ``worker`` counts as in the cell (see :meth:`_present`)."""
+        with self._lock:
+            return self._present(worker)
+
+    def _present(self, worker: str) -> bool:
+        """The presence the page last set for ``worker`` (queued intentions apply in order, and the sim
+        keeps a set presence from then on), else the cell's ``human_present`` (exact for one worker)."""
+        if worker in self.presence_set:
+            return self.presence_set[worker]
+        return self.human_present is True
 
     def _over(self) -> bool:
         """The run ended: an ``end`` event, or the root finished (a live session stops ticking then)."""
@@ -144,6 +217,20 @@ class LiveState:
         """Remember a claim handed to the session that the trace has not shown yet."""
         with self._lock:
             self.pending_claims[task] = worker
+
+    def note_release(self, task: str, worker: str) -> None:
+        """Remember a release handed to the session that the trace has not shown yet."""
+        with self._lock:
+            if self.pending_claims.get(task) == worker:
+                del self.pending_claims[task]
+                if self.claims.get(task) != worker:
+                    return  # the claim and its release apply in one tick: nothing to wait for
+            self.pending_releases[task] = worker
+
+    def note_presence(self, worker: str, present: bool) -> None:
+        """Remember the presence the page asked for ``worker``."""
+        with self._lock:
+            self.presence_set[worker] = present
 
     def robot_carrying(self) -> str | None:
         """The task whose object the robot carries (from ``agent`` events), or None."""
@@ -165,6 +252,7 @@ class LiveState:
                     "holder": holder,
                     "robot_holds": carrying == t,
                     "pending": t in self.pending_claims,
+                    "releasing": t in self.pending_releases,
                     "cost": self.costs.get(t),
                 }
             )
@@ -196,6 +284,7 @@ class LiveState:
                 },
                 "agents": {k: dict(v) for k, v in self.agents.items()},
                 "human_present": self.human_present,
+                "present": {w: self._present(w) for w in self.workers},
                 "weights": dict(self.weights),
                 "costs": dict(self.costs),
                 "claims": dict(self.claims),
@@ -207,6 +296,6 @@ class LiveState:
             }
             if history:
                 snap["statuses"] = dict(self.statuses)
-                snap["cost_history"] = list(self.cost_history)
+                snap["cost_history"] = list(self.cost_history.points)
                 snap["trace_tail"] = list(self.trace_tail)
             return snap

@@ -38,7 +38,14 @@ from costbt_dsl.runtime.trace import TraceWriter
 if TYPE_CHECKING:
     from costbt_dsl.loader import Loaded
 
-__all__ = ["DEFAULT_PERIOD", "DEFAULT_WORKERS", "PRESENCE_READ_ONLY", "Ros2LiveSession", "open_ros2_session"]
+__all__ = [
+    "DEFAULT_PERIOD",
+    "DEFAULT_WORKERS",
+    "PRESENCE_READ_ONLY",
+    "RELEASE_UNSUPPORTED",
+    "Ros2LiveSession",
+    "open_ros2_session",
+]
 
 #: Wall seconds per root tick without a scenario.
 DEFAULT_PERIOD = 0.1
@@ -46,6 +53,8 @@ DEFAULT_PERIOD = 0.1
 DEFAULT_WORKERS = ("worker",)
 #: Why the page cannot switch presence on ros2.
 PRESENCE_READ_ONLY = "on ros2 presence comes from the robot's sensors (/costbt/human/present)"
+#: Why the page cannot give a claim back on ros2.
+RELEASE_UNSUPPORTED = "on ros2 a claim cannot be given back from the page: the robot's worker keeps it"
 
 
 def open_ros2_session(loaded: Loaded, options: SessionOptions, fanout: TraceFanout) -> Ros2LiveSession:
@@ -74,7 +83,13 @@ def open_ros2_session(loaded: Loaded, options: SessionOptions, fanout: TraceFano
     ros = Ros2Session.open(loaded, request, observer=writer)
     tasks = tuple(t.id for t in loaded.document.task_list()) if loaded.document is not None else ()
     info = SessionInfo(
-        tree=tree_name, backend="ros2", tasks=tasks, workers=workers, period=period, presence_settable=False
+        tree=tree_name,
+        backend="ros2",
+        tasks=tasks,
+        workers=workers,
+        period=period,
+        presence_settable=False,
+        releasable=False,
     )
     return Ros2LiveSession(ros, writer, info)
 
@@ -96,6 +111,11 @@ class Ros2LiveSession(TickedSession):
         """Publish ``worker``'s claim of ``task`` (the tree sees it at the next tick)."""
         self.require_claimable(worker, task)
         self.ros.publish_claim(worker, task)
+
+    def release(self, worker: str, task: str) -> None:
+        """Refused: the robot process does not yet honour another node's ``RELEASE`` (see docs/web.md)."""
+        self.require_claimable(worker, task)
+        raise IntentionError(RELEASE_UNSUPPORTED)
 
     def set_present(self, worker: str, present: bool) -> None:
         """Refused: presence comes from the robot's sensors (see the module docstring)."""

@@ -1,4 +1,4 @@
-"""Who may talk to ``costbt serve``: the access token, loopback detection and the claim rate limit.
+"""Who may talk to ``costbt serve``: the access token, loopback detection and the rate limits.
 
 The server binds 127.0.0.1 unless told otherwise. A client on a loopback address (the machine the
 server runs on) needs no token; any other client must present the token generated at start:
@@ -130,6 +130,14 @@ class RateLimiter:
                 return 0.0
             self._buckets[key] = (level, now)
             return (1.0 - level) / self.rate
+
+    def wait(self, key: str) -> float:
+        """Seconds until ``key`` may make a request (0.0: now), without taking a token."""
+        now = self.clock()
+        with self._lock:
+            level, last = self._buckets.get(key, (float(self.burst), now))
+            level = min(float(self.burst), level + (now - last) * self.rate)
+            return 0.0 if level >= 1.0 else (1.0 - level) / self.rate
 
     def _trim(self) -> None:
         if len(self._buckets) <= self.MAX_KEYS:

@@ -6,9 +6,10 @@ other threads. Its trace goes to the :class:`~costbt_dsl.gui.events.TraceFanout`
 gave it when it was opened; everything the page shows is folded from that trace, so the
 protocol itself stays small.
 
-Intentions are *queued*: :meth:`LiveSession.claim` and :meth:`LiveSession.set_present` return at
-once and take effect at the start of the next root tick, where the backend records them exactly
-as it records a scripted intention (a ``task`` event with ``phase: claim`` for a claim).
+Intentions are *queued*: :meth:`LiveSession.claim`, :meth:`LiveSession.release` and
+:meth:`LiveSession.set_present` return at once and take effect at the start of the next root
+tick, where the backend records them exactly as it records a scripted intention (a ``task``
+event with ``phase: claim`` for a claim, ``abandon`` for a release).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ class SessionInfo:
         period: seconds of the backend's clock per root tick.
         presence_settable: whether the page may switch a worker's presence (on ros2 it comes from
             the robot's sensors, ``/costbt/human/present``, and the switch is read-only).
+        releasable: whether a worker may give a claimed task back from the page.
     """
 
     tree: str
@@ -40,6 +42,7 @@ class SessionInfo:
     workers: tuple[str, ...]
     period: float
     presence_settable: bool = True
+    releasable: bool = True
 
 
 class IntentionError(ValueError):
@@ -67,12 +70,20 @@ class LiveSession(Protocol):
         """Queue ``worker``'s claim of ``task``. Raises IntentionError for an unknown worker or task."""
         ...
 
+    def release(self, worker: str, task: str) -> None:
+        """Queue ``worker`` giving ``task`` back. Raises IntentionError for an unknown id or when not supported."""
+        ...
+
     def set_present(self, worker: str, present: bool) -> None:
         """Queue a change of ``worker``'s presence. Raises IntentionError for an unknown worker."""
         ...
 
     def stop(self) -> None:
-        """Stop ticking, halt the tree (``halt_tree`` in the trace), write ``end``; idempotent, joins the thread."""
+        """Stop ticking, halt the tree (``halt_tree`` in the trace), write ``end``; idempotent, joins the thread.
+
+        A started session does this by itself, on its own thread, when the run ends (the root
+        finished, a node raised, the scenario's duration is over), so ``end`` is written then.
+        """
         ...
 
     @property

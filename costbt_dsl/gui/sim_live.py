@@ -79,6 +79,11 @@ class SimLiveSession(TickedSession):
         self.require_claimable(worker, task)
         self.sim.claim(worker, task)
 
+    def release(self, worker: str, task: str) -> None:
+        """Queue ``worker`` giving ``task`` back (applied at the start of the next tick)."""
+        self.require_claimable(worker, task)
+        self.sim.release(worker, task)
+
     def set_present(self, worker: str, present: bool) -> None:
         """Queue ``worker`` entering or leaving the cell."""
         require_known("worker", worker, self._info.workers)

@@ -14,6 +14,9 @@ from costbt_dsl.gui.session_protocol import SessionInfo, require_known
 from costbt_dsl.gui.ticker import Ticker
 from costbt_dsl.runtime.trace import TraceWriter
 
+#: Seconds a second caller of :meth:`TickedSession.stop` waits for the first to end the run.
+STOP_WAIT_S = 30.0
+
 
 class TickedSession(ABC):
     """A live session whose root ticks come from a wall-clock ticker thread.
@@ -28,9 +31,10 @@ class TickedSession(ABC):
     def __init__(self, writer: TraceWriter, info: SessionInfo, speed: float, name: str) -> None:
         self.writer = writer
         self._info = info
-        self._ticker = Ticker(self.step, info.period, speed, name=name)
+        self._ticker = Ticker(self.step, info.period, speed, name=name, on_end=self.stop)
         self._stop_lock = threading.Lock()
         self._stopped = False
+        self._ended = threading.Event()
 
     @property
     def info(self) -> SessionInfo:
@@ -59,13 +63,23 @@ class TickedSession(ABC):
         require_known("task", task, self._info.tasks)
 
     def stop(self) -> None:
-        """Stop ticking, then end the run once (:meth:`_finish`, under the ticker's lock). Idempotent."""
+        """Stop ticking, then end the run once (:meth:`_finish`, under the ticker's lock). Idempotent.
+
+        The ticker calls it on its own thread when the run ends by itself, so the trace's ``end``
+        is written then and the pages show the run is over (claims and presence are refused).
+        """
         with self._stop_lock:
-            if self._stopped:
-                return
+            first = not self._stopped
             self._stopped = True
-        self._ticker.stop()
-        self._finish(self._ticker.lock)
+        if not first:  # another thread ends the run: wait for its end (unless that is this thread's caller)
+            if not self._ticker.on_own_thread():
+                self._ended.wait(STOP_WAIT_S)
+            return
+        try:
+            self._ticker.stop()
+            self._finish(self._ticker.lock)
+        finally:
+            self._ended.set()
 
     # -- what a subclass supplies -----------------------------------------------------------
     @abstractmethod

@@ -30,6 +30,8 @@ class Ticker:
         speed: backend seconds per wall second (> 0).
         name: the thread's name.
         clock: monotonic wall seconds (injected for tests).
+        on_end: called on the ticker's thread when the run ends by itself (``step`` returned False
+            or raised), not after :meth:`stop`; the session ends its run there.
     """
 
     def __init__(
@@ -39,12 +41,14 @@ class Ticker:
         speed: float,
         name: str = "costbt-ticker",
         clock: Callable[[], float] = time.monotonic,
+        on_end: Callable[[], None] | None = None,
     ) -> None:
         if period <= 0 or speed <= 0:
             raise ValueError("period and speed must be > 0")
         self._step = step
         self.interval = period / speed
         self._clock = clock
+        self._on_end = on_end
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
         self._lock = threading.Lock()
@@ -68,12 +72,24 @@ class Ticker:
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout)
 
+    def on_own_thread(self) -> bool:
+        """True when called on the ticker's own thread (from ``step`` or ``on_end``)."""
+        return threading.current_thread() is self._thread
+
     @property
     def lock(self) -> threading.Lock:
         """Held while a tick runs: take it to act between ticks (halting the tree, say)."""
         return self._lock
 
     def _loop(self) -> None:
+        if self._ticks() and self._on_end is not None and not self._stop.is_set():
+            try:
+                self._on_end()
+            except BaseException as exc:  # the session reports its own errors; the thread only ends
+                LOG.error("ending the run failed: %s: %s", type(exc).__name__, exc)
+
+    def _ticks(self) -> bool:
+        """Tick until stopped (False) or the run ended by itself (True)."""
         base = self._clock()
         k = 0
         while not self._stop.is_set():
@@ -85,10 +101,10 @@ class Ticker:
                 except BaseException as exc:  # the session reports its own errors; the loop only stops
                     self.error = exc
                     LOG.error("the tree's thread stopped: %s: %s", type(exc).__name__, exc)
-                    return
+                    return True
             if not more:
                 self.finished = True
-                return
+                return True
             k += 1
             due = base + k * self.interval
             now = self._clock()
@@ -97,3 +113,4 @@ class Ticker:
                 continue
             if due > now:
                 self._stop.wait(due - now)
+        return False

@@ -29,7 +29,7 @@ with warnings.catch_warnings():  # Starlette 1.x suggests httpx2; the test clien
     warnings.simplefilter("ignore")
     from starlette.testclient import TestClient
 
-__all__ = ["RealServer", "Served", "TestClient", "lan_address", "make_served"]
+__all__ = ["RealServer", "Served", "TestClient", "lan_address", "make_served", "short_scenario", "wait_for"]
 
 REPO = Path(__file__).resolve().parents[2]
 EXPERIMENT = REPO / "trees" / "paper" / "experiment.xml"
@@ -83,9 +83,10 @@ def make_served(
     start_session: bool = False,
     draw: bool = True,
     clock: Any = None,
+    scenario: Path = SCENARIO,
 ) -> Served:
     """The experiment on the real sim, served by the real app (the session not started unless asked)."""
-    options = SessionOptions(scenario=str(SCENARIO), speed=speed)
+    options = SessionOptions(scenario=str(scenario), speed=speed)
     loaded = load_experiment(options)
     assert loaded.document is not None and loaded.main_tree is not None
     drawing = draw_tree(graph_from_loaded(loaded.document, loaded.catalogue, loaded.main_tree)) if draw else None
@@ -108,6 +109,23 @@ def served(tmp_path: Path) -> Iterator[Served]:
     yield s
     s.session.stop()
     s.fanout.tee.close()  # type: ignore[union-attr]
+
+
+def short_scenario(tmp_path: Path, duration: float) -> Path:
+    """tests/gui/serve.scenario.yaml with the run cut off after ``duration`` simulated seconds."""
+    text = SCENARIO.read_text("utf-8").replace("duration: 3600", f"duration: {duration}")
+    assert f"duration: {duration}" in text
+    path = tmp_path / "short.scenario.yaml"
+    path.write_text(text, "utf-8")
+    return path
+
+
+def wait_for(what: str, predicate: Any, timeout: float = 60.0) -> None:
+    """Poll ``predicate()`` until it holds (fails after ``timeout`` s: a hang, not a timing assertion)."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, f"{what}: not within {timeout} s"
+        time.sleep(0.05)
 
 
 def lan_address() -> str | None:

@@ -7,6 +7,7 @@ runs a real uvicorn on a non-loopback address of this machine.
 
 from __future__ import annotations
 
+import asyncio
 import dataclasses
 import json
 import logging
@@ -28,6 +29,8 @@ from tests.gui.conftest import (
     TestClient,
     lan_address,
     make_served,
+    short_scenario,
+    wait_for,
 )
 
 LOOPBACK = ("127.0.0.1", 51000)
@@ -51,6 +54,12 @@ def refused(resp: httpx.Response, code: str) -> None:
     """``resp`` is the refusal ``code`` with its status."""
     assert resp.status_code == STATUS[code], (resp.status_code, resp.text)
     assert resp.json()["error"] == code, resp.text
+
+
+def enter(c: TestClient, headers: dict[str, str] | None = None) -> None:
+    """The worker switches "I'm in the cell" on (a claim needs them in the cell)."""
+    resp = c.post("/api/presence", json={"worker": "worker", "present": True}, headers=headers or {})
+    assert resp.status_code == 202, resp.text
 
 
 @pytest.fixture
@@ -104,6 +113,7 @@ def test_no_diagram_is_503(tmp_path: Path) -> None:
 # -- claims -----------------------------------------------------------------------------------
 def test_claim_becomes_the_sim_claim_event_and_the_plan_drops_the_task(client: TestClient, served: Served) -> None:
     served.session.step()
+    enter(client)
     resp = client.post("/api/claim", json={"worker": "worker", "task": "rotor"})
     assert resp.status_code == 202 and resp.json()["accepted"] is True
     served.session.step()
@@ -119,6 +129,7 @@ def test_claim_becomes_the_sim_claim_event_and_the_plan_drops_the_task(client: T
 
 def test_duplicate_claim_is_409_pending_and_after(client: TestClient, served: Served, caplog: Any) -> None:
     served.session.step()
+    enter(client)
     assert client.post("/api/claim", json={"worker": "worker", "task": "stator"}).status_code == 202
     with caplog.at_level(logging.WARNING, logger="costbt.gui"):
         refused(client.post("/api/claim", json={"worker": "worker", "task": "stator"}), "already-claimed")
@@ -238,12 +249,20 @@ def test_remote_clients_need_the_token(served: Served, caplog: Any) -> None:
 
 def test_remote_clients_with_the_token_get_in(served: Served) -> None:
     with remote(served.app) as c:
-        page = c.get("/", params={"token": TOKEN})
+        page = c.get("/", params={"worker": "worker", "token": TOKEN})
         assert page.status_code == 200
-        assert "costbt_token=" in page.headers["set-cookie"] and "HttpOnly" in page.headers["set-cookie"]
+        # the token moved from the address into the cookie: a redirect to the page without it
+        (redirect,) = page.history
+        assert redirect.status_code == 303 and redirect.headers["location"] == "/?worker=worker"
+        cookie = redirect.headers["set-cookie"]
+        assert f"costbt_token={TOKEN}" in cookie and "HttpOnly" in cookie and "SameSite=Strict" in cookie
+        assert "token" not in str(page.url.query)
+        # the page opened with the token carries it for its script's POST header
+        assert f'<meta name="costbt-token" content="{TOKEN}">' in page.text
         assert c.get("/api/state").status_code == 200  # the cookie the page set
         c.cookies.clear()
         assert c.get("/api/state", headers=AUTH).status_code == 200
+        enter(c, AUTH)
         assert c.post("/api/claim", json={"worker": "worker", "task": "rotor"}, headers=AUTH).status_code == 202
 
 
@@ -258,6 +277,7 @@ def test_cross_origin_posts_are_refused(client: TestClient) -> None:
         "/api/claim", json={"worker": "worker", "task": "rotor"}, headers={"Origin": "http://evil.example"}
     )
     refused(resp, "cross-origin")
+    enter(client)
     ok = client.post("/api/claim", json={"worker": "worker", "task": "rotor"}, headers={"Origin": LOCAL_URL})
     assert ok.status_code == 202
 
@@ -280,6 +300,7 @@ def test_claims_are_rate_limited_per_client(tmp_path: Path, caplog: Any) -> None
     s = make_served(tmp_path / "t.jsonl", ServeConfig(claim_rate=0.5, claim_burst=2), clock=lambda: now[0])
     try:
         with local(s.app) as c, caplog.at_level(logging.WARNING, logger="costbt.gui"):
+            enter(c)
             assert c.post("/api/claim", json={"worker": "worker", "task": "rotor"}).status_code == 202
             refused(c.post("/api/claim", json={"worker": "worker", "task": "rotor"}), "already-claimed")
             resp = c.post("/api/claim", json={"worker": "worker", "task": "gear1"})
@@ -292,6 +313,236 @@ def test_claims_are_rate_limited_per_client(tmp_path: Path, caplog: Any) -> None
         assert any("429 rate-limited" in r.getMessage() for r in caplog.records)
     finally:
         s.session.stop()
+
+
+# -- issue 13 -------------------------------------------------------------------------------------
+DEEP = b"[" * 3000
+
+
+@pytest.mark.parametrize("path", ["/api/claim", "/api/release", "/api/presence"])
+@pytest.mark.parametrize("body", [DEEP, b'{"worker": ' + b"[" * 2000, b'{"worker": "worker", "task": ' + b"{" * 1500])
+def test_a_deeply_nested_body_is_400_not_a_server_error(client: TestClient, path: str, body: bytes) -> None:
+    """Issue 13.1: the parser's RecursionError is bad input (400 bad-json), never a 500 with a traceback."""
+    refused(client.post(path, content=body, headers={"Content-Type": "application/json"}), "bad-json")
+    assert client.get("/api/state").status_code == 200
+
+
+def test_a_deeply_nested_body_keeps_the_connection_on_a_real_server(tmp_path: Path) -> None:
+    """Issue 13.1 through uvicorn: the refusal is a 400 and the same keep-alive client goes on."""
+    s = make_served(tmp_path / "t.jsonl", ServeConfig())
+    with RealServer(s, "127.0.0.1") as srv, httpx.Client(base_url=srv.url, timeout=10) as c:
+        for _ in range(3):
+            refused(c.post("/api/presence", content=DEEP, headers={"Content-Type": "application/json"}), "bad-json")
+            assert c.get("/api/state").status_code == 200
+        assert c.post("/api/presence", json={"worker": "worker", "present": True}).status_code == 202
+
+
+def test_a_run_ended_by_its_duration_is_over_at_once(tmp_path: Path) -> None:
+    """Issue 13.2: at the scenario's duration the trace ends (`end`), the state is over, intentions are refused."""
+    s = make_served(
+        tmp_path / "t.jsonl", ServeConfig(), speed=20.0, start_session=True, scenario=short_scenario(tmp_path, 1)
+    )
+    with local(s.app) as c:
+        wait_for("the run's end", lambda: s.state.finished is not None)
+        events = s.events()
+        kinds = [e["event"] for e in events]
+        assert kinds[-2:] == ["blackboard", "end"] and "halt_tree" in kinds[-40:]
+        ticks = s.state.tick
+        assert events[-1]["ticks"] == ticks and events[-1]["status"] == "RUNNING" and 10 <= ticks <= 11
+        state = c.get("/api/state").json()
+        assert state["over"] is True and state["finished"] == {"ticks": ticks, "status": "RUNNING"}
+        refused(c.post("/api/presence", json={"worker": "worker", "present": True}), "run-over")
+        refused(c.post("/api/claim", json={"worker": "worker", "task": "rotor"}), "run-over")
+        refused(c.post("/api/release", json={"worker": "worker", "task": "rotor"}), "run-over")
+        assert not s.session.running
+    ends = [e for e in s.events() if e["event"] == "end"]
+    assert len(ends) == 1  # the shutdown does not end it twice
+
+
+def test_a_claim_from_outside_the_cell_is_refused(client: TestClient, served: Served) -> None:
+    """Issue 13.3: a worker must be in the cell to claim (else nobody would ever do the task)."""
+    served.session.step()
+    resp = client.post("/api/claim", json={"worker": "worker", "task": "rotor"})
+    refused(resp, "not-present")
+    assert "not in the cell" in resp.json()["message"]
+    assert client.get("/api/state").json()["present"] == {"worker": False}
+    served.session.step()
+    assert not [e for e in served.events() if e["event"] == "task" and e["agent"] == "worker"]
+    # entering and claiming before the next tick: the presence applies first, the claim holds
+    enter(client)
+    assert client.get("/api/state").json()["present"] == {"worker": True}
+    assert client.post("/api/claim", json={"worker": "worker", "task": "rotor"}).status_code == 202
+    served.session.step()
+    assert served.state.claims.get("rotor") == "worker"
+    # leaving withdraws the claim (the cell's abandon): the robot plans the rotor again
+    assert client.post("/api/presence", json={"worker": "worker", "present": False}).status_code == 202
+    refused(client.post("/api/claim", json={"worker": "worker", "task": "stator"}), "not-present")
+    served.session.step()
+    served.session.step()
+    assert "rotor" not in served.state.claims and "rotor" in served.state.plan
+    phases = [e["phase"] for e in served.events() if e["event"] == "task" and e["agent"] == "worker"]
+    assert phases[-1] == "abandon"
+
+
+def test_a_claim_can_be_given_back_and_a_mis_tap_undone(client: TestClient, served: Served) -> None:
+    """Issue 13.3: /api/release gives a held claim back (abandon); a pending one is undone in the same tick."""
+    served.session.step()
+    enter(client)
+    refused(client.post("/api/release", json={"worker": "worker", "task": "rotor"}), "not-holder")
+    assert client.post("/api/claim", json={"worker": "worker", "task": "rotor"}).status_code == 202
+    served.session.step()
+    assert "rotor" not in served.state.plan
+    assert client.post("/api/release", json={"worker": "worker", "task": "rotor"}).status_code == 202
+    assert next(t for t in client.get("/api/state").json()["tasks"] if t["id"] == "rotor")["releasing"] is True
+    refused(client.post("/api/release", json={"worker": "worker", "task": "rotor"}), "not-holder")  # once
+    served.session.step()
+    assert "rotor" not in served.state.claims and "rotor" in served.state.plan
+    # a mis-tap: claimed and undone before the next tick; the trace shows both, the task is free
+    assert client.post("/api/claim", json={"worker": "worker", "task": "stator"}).status_code == 202
+    assert client.post("/api/release", json={"worker": "worker", "task": "stator"}).status_code == 202
+    assert next(t for t in client.get("/api/state").json()["tasks"] if t["id"] == "stator")["holder"] is None
+    served.session.step()
+    tick = served.state.tick
+    stator = [
+        e["phase"] for e in served.events() if e["event"] == "task" and e["task"] == "stator" and e["tick"] == tick
+    ]
+    assert stator == ["claim", "abandon"] and "stator" not in served.state.claims
+    assert "stator" in served.state.plan
+
+
+def test_release_is_refused_where_the_backend_cannot_give_a_claim_back(client: TestClient, served: Served) -> None:
+    """ros2's session says releasable=False: the page is told, and a release is refused."""
+    served.session._info = dataclasses.replace(served.session.info, releasable=False)  # type: ignore[attr-defined]
+    assert client.get("/api/state").json()["releasable"] is False
+    refused(client.post("/api/release", json={"worker": "worker", "task": "rotor"}), "release-unsupported")
+
+
+def test_many_clients_share_one_snapshot_built_off_the_loop(tmp_path: Path) -> None:
+    """Issue 13.4: 120 streams opened at once: one snapshot is built, on a worker thread, not per client."""
+    s = make_served(tmp_path / "t.jsonl", ServeConfig())
+    for _ in range(30):
+        s.session.step()
+    cache = s.app.state.snapshots
+
+    async def clients(url: str) -> list[dict[str, Any]]:
+        limits = httpx.Limits(max_connections=200)
+        async with httpx.AsyncClient(base_url=url, timeout=30, limits=limits) as c:
+
+            async def first(i: int) -> dict[str, Any]:
+                async with c.stream("GET", "/api/events") as resp:
+                    data = ""
+                    async for line in resp.aiter_lines():
+                        if line.startswith("data: "):
+                            data = line[6:]
+                            break
+                    return dict(json.loads(data))
+
+            return list(await asyncio.gather(*(first(i) for i in range(120))))
+
+    with RealServer(s, "127.0.0.1") as srv:
+        firsts = asyncio.run(clients(srv.url))
+        state = httpx.get(srv.url + "/api/state", timeout=10).json()
+        loop_thread = srv.thread.ident
+    assert all(f["tick"] == 30 and f["seq"] == firsts[0]["seq"] for f in firsts)
+    assert state["seq"] == firsts[0]["seq"]
+    assert cache.builds == 1  # one build for 121 readers of one batch
+    assert loop_thread not in cache.build_threads
+
+
+def test_presence_is_rate_limited_per_client(tmp_path: Path) -> None:
+    """Issue 13.5: presence changes have their own token bucket, as claims do."""
+    now = [100.0]
+    s = make_served(tmp_path / "t.jsonl", ServeConfig(presence_rate=0.5, presence_burst=2), clock=lambda: now[0])
+    try:
+        with local(s.app) as c:
+            for present in (True, False):
+                assert c.post("/api/presence", json={"worker": "worker", "present": present}).status_code == 202
+            resp = c.post("/api/presence", json={"worker": "worker", "present": True})
+            refused(resp, "rate-limited")
+            assert resp.headers["Retry-After"] == "2"
+            now[0] += 2.0
+            assert c.post("/api/presence", json={"worker": "worker", "present": True}).status_code == 202
+    finally:
+        s.session.stop()
+
+
+def test_refusals_are_rate_limited_and_logged_aggregated(tmp_path: Path, caplog: Any) -> None:
+    """Issue 13.5: a LAN host without the token gets 10 refusals, then 429s; the log has a line per window."""
+    now = [100.0]
+    s = make_served(tmp_path / "t.jsonl", ServeConfig(token=TOKEN), clock=lambda: now[0])
+    try:
+        with remote(s.app) as c, caplog.at_level(logging.WARNING, logger="costbt.gui"):
+            for _ in range(10):
+                refused(c.get("/api/state"), "token-missing")
+            for _ in range(40):
+                refused(c.get("/api/state"), "rate-limited")
+            refused(c.get("/api/state", headers=AUTH), "rate-limited")  # not even checked now
+            lines = [r.getMessage() for r in caplog.records]
+            assert len([m for m in lines if "401 token-missing" in m]) == 1
+            assert len([m for m in lines if "429 rate-limited" in m]) == 1
+            now[0] += 61.0
+            assert c.get("/api/state", headers=AUTH).status_code == 200  # refilled
+            refused(c.get("/api/state"), "token-missing")
+            lines = [r.getMessage() for r in caplog.records]
+            assert any("9 more 401 token-missing from 192.168.77.20" in m for m in lines), lines
+            assert len([m for m in lines if "401 token-missing" in m and m.startswith("refused")]) == 2
+            # the loopback client is never limited
+            with local(s.app) as mine:
+                assert all(mine.get("/api/state").status_code == 200 for _ in range(20))
+        lines = [r.getMessage() for r in caplog.records]
+        assert any("40 more 429 rate-limited from 192.168.77.20" in m for m in lines), lines  # flushed at shutdown
+    finally:
+        s.session.stop()
+
+
+SECURITY = {
+    "x-frame-options": "DENY",
+    "x-content-type-options": "nosniff",
+    "referrer-policy": "no-referrer",
+}
+
+
+def _secure(resp: httpx.Response) -> None:
+    for name, value in SECURITY.items():
+        assert resp.headers.get(name) == value, (resp.request.url, name, resp.headers)
+    csp = resp.headers["content-security-policy"]
+    assert "frame-ancestors 'none'" in csp and "script-src 'self'" in csp and "default-src 'none'" in csp
+
+
+def test_every_response_carries_the_security_headers(served: Served) -> None:
+    """Issue 13.6: CSP (no framing, only the server's own scripts), X-Frame-Options, nosniff, on every answer."""
+    with local(served.app) as c:
+        for path in ("/", "/operator", "/static/live.js", "/static/style.css", "/api/state", "/api/tree.svg"):
+            _secure(c.get(path))
+        _secure(c.get("/static/nothing.js"))
+        _secure(c.get("/api/nothing"))
+        _secure(c.post("/api/presence", json={"worker": "worker", "present": True}))
+        _secure(c.post("/api/claim", content=b"{", headers={"Content-Type": "application/json"}))
+    with remote(served.app) as c:
+        _secure(c.get("/"))  # a refusal by the middleware
+        page = c.get("/?token=" + TOKEN)
+        _secure(page)
+        _secure(page.history[0])  # the redirect that moves the token into the cookie
+    for name in ("index.html", "operator.html"):  # nothing inline that the policy would block
+        html = (Path(__file__).resolve().parents[2] / "costbt_dsl" / "gui" / "static" / name).read_text("utf-8")
+        assert "style=" not in html and "<script>" not in html and "onclick" not in html
+
+
+def test_a_token_in_the_address_moves_into_the_cookie(served: Served) -> None:
+    """Issue 13.6: a page opened with ?token= is redirected without it; only pages redirect."""
+    with remote(served.app) as c:
+        resp = c.get("/operator", params={"token": TOKEN}, follow_redirects=False)
+        assert resp.status_code == 303 and resp.headers["location"] == "/operator"
+        assert f"costbt_token={TOKEN}" in resp.headers["set-cookie"]
+        c.cookies.clear()
+        api = c.get("/api/state", params={"token": TOKEN}, follow_redirects=False)
+        assert api.status_code == 200  # scripts may still name it on API reads
+        c.cookies.clear()
+        wrong = c.get("/", params={"token": "nope"}, follow_redirects=False)
+        refused(wrong, "token-wrong")
+        assert "set-cookie" not in wrong.headers
+    with local(served.app) as c:  # no token, no meta: nothing to leak
+        assert "costbt-token" not in c.get("/").text
 
 
 # -- every refusal code ---------------------------------------------------------------------------
@@ -314,6 +565,7 @@ def test_real_server_on_a_lan_address_needs_the_token(tmp_path: Path) -> None:
         refused(c.get("/api/state", params={"token": "wrong"}), "token-wrong")
         assert c.get("/api/state", params={"token": TOKEN}).status_code == 200
         refused(c.post("/api/claim", json={"worker": "worker", "task": "rotor"}), "token-missing")
+        assert c.post("/api/presence", json={"worker": "worker", "present": True}, headers=AUTH).status_code == 202
         assert c.post("/api/claim", json={"worker": "worker", "task": "rotor"}, headers=AUTH).status_code == 202
     events = s.events()
     assert [e["event"] for e in events[-3:]] == ["halt_tree", "blackboard", "end"]

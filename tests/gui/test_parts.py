@@ -5,13 +5,16 @@ from __future__ import annotations
 
 import asyncio
 import io
+import json
+import logging
 import threading
 import time
 
 import pytest
 
 from costbt_dsl.gui.events import CLOSED, OVERFLOW, TraceFanout
-from costbt_dsl.gui.live_state import LiveState
+from costbt_dsl.gui.live_state import COST_HISTORY, TRACE_TAIL, LiveState
+from costbt_dsl.gui.refusal_log import RefusalLog
 from costbt_dsl.gui.security import Access, RateLimiter, TokenPolicy, is_loopback, new_token
 from costbt_dsl.gui.ticker import Ticker
 from costbt_dsl.gui.tree_svg import tag_svg
@@ -219,3 +222,71 @@ def test_tag_svg_names_nodes_by_runtime_path() -> None:
     assert 'data-kind="condition"' in out
     assert 'width="200pt"' not in out and 'viewBox="0 0 200 100"' in out
     assert out.count("data-path=") == 2 and "<!--" not in out and "<?xml" not in out
+
+
+# -- issue 13 -------------------------------------------------------------------------------------
+def test_ticker_calls_on_end_when_the_run_ends_by_itself_not_after_stop() -> None:
+    """Issue 13.2: the session ends its run (writes `end`) when the ticker sees the run over."""
+    ended: list[str] = []
+    n = [0]
+
+    def step() -> bool:
+        n[0] += 1
+        return n[0] < 3
+
+    t = Ticker(step, period=0.001, speed=1.0, on_end=lambda: ended.append(threading.current_thread().name))
+    t.start()
+    deadline = time.monotonic() + 10
+    while t.running and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert ended == ["costbt-ticker"]
+    stopped: list[bool] = []
+    s = Ticker(lambda: True, period=0.001, speed=1.0, on_end=lambda: stopped.append(True))
+    s.start()
+    s.stop()
+    assert stopped == []
+
+
+def _costs(tick: int) -> dict[str, object]:
+    return {"event": "costs", "tick": tick, "time": tick / 10, "weights": {"eta": 0.5}, "costs": {"a": 1.0, "b": 2.0}}
+
+
+def test_the_first_snapshot_does_not_grow_with_the_run() -> None:
+    """Issue 13.4: the history a late page gets spans the whole run in a bounded number of points."""
+    sizes = []
+    for ticks in (1_000, 10_000):
+        state = LiveState(["a", "b"], ["w"], "T", "sim")
+        for k in range(1, ticks + 1):
+            state.apply([{"event": "tick", "tick": k, "time": k / 10}, _costs(k)], k)
+        snap = state.snapshot()
+        history = snap["cost_history"]
+        assert len(history) <= COST_HISTORY and len(snap["trace_tail"]) <= TRACE_TAIL
+        assert history[0]["tick"] == 1 and history[-1]["tick"] > ticks - ticks // COST_HISTORY * 4
+        sizes.append(len(json.dumps(snap)))
+    assert sizes[1] < sizes[0] * 1.2  # ten times the run, about the same size
+
+
+def test_refusal_log_writes_one_line_per_client_and_code_per_window() -> None:
+    """Issue 13.5: repeats are counted, then summarised at the next window, on eviction or at flush."""
+    now = [0.0]
+    out = io.StringIO()
+    logger = logging.getLogger("costbt.gui.test-refusals")
+    logger.propagate = False
+    handler = logging.StreamHandler(out)
+    logger.addHandler(handler)
+    try:
+        log = RefusalLog(logger, window=60.0, clock=lambda: now[0])
+        for _ in range(500):
+            log.refused("GET", "/", "10.0.0.9", 401, "token-missing", "needs the token")
+        log.refused("GET", "/", "10.0.0.9", 403, "token-wrong", "wrong")
+        log.refused("GET", "/", "10.0.0.8", 401, "token-missing", "needs the token")
+        assert len(out.getvalue().splitlines()) == 3
+        now[0] = 61.0
+        log.refused("GET", "/", "10.0.0.9", 401, "token-missing", "needs the token")
+        lines = out.getvalue().splitlines()
+        assert lines[3] == "… 499 more 401 token-missing from 10.0.0.9 in the last 61 s" and len(lines) == 5
+        log.refused("GET", "/", "10.0.0.9", 401, "token-missing", "needs the token")
+        log.flush()
+        assert out.getvalue().splitlines()[-1] == "… 1 more 401 token-missing from 10.0.0.9 in the last 0 s"
+    finally:
+        logger.removeHandler(handler)

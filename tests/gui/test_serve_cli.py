@@ -121,6 +121,7 @@ def test_a_signal_halts_the_tree_and_exits_0(started: tuple[ServeProcess, str], 
         while c.get("/api/state").json()["robot"]["task"] is None:
             assert time.monotonic() < deadline, "the robot never started a task"
             time.sleep(0.1)
+        assert c.post("/api/presence", json={"worker": "worker", "present": True}).status_code == 202
         assert c.post("/api/claim", json={"worker": "worker", "task": "stator"}).status_code == 202
         # an open event stream must not hold the shutdown up
         with c.stream("GET", "/api/events") as stream:

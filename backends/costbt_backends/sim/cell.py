@@ -15,8 +15,9 @@ The cell knows nothing about behavior trees: the sim leaves drive it, and so can
   and if it was working on a task it abandons it (puts the object down where it stands).
 * ``step(dt)`` moves time on by ``dt`` seconds: the robot's action and every worker progress, the
   presence schedules and intentions apply.
-* ``claim(worker, task)`` and ``set_present(worker, present)`` are a worker's own decisions (the
-  phone, the camera); they apply at once. ``check_intention(worker, task)`` only checks the ids.
+* ``claim(worker, task)``, ``release(worker, task)`` and ``set_present(worker, present)`` are a
+  worker's own decisions (the phone, the camera); they apply at once. ``check_intention(worker, task)``
+  only checks the ids.
 * Read-only state: ``time``, ``robot_position``, ``robot_carrying``, ``robot_task``, ``claims``
   (task id → agent id, the robot's own task included), ``done`` (task ids in the order they were
   finished), ``human_present``, ``human_position``, ``human_landmarks`` (of the first worker
@@ -377,6 +378,28 @@ class Cell:
             self._task_event(task, worker, "claim")
         if task not in w.queue and w.task != task:
             w.queue.append(task)
+        return True
+
+    def release(self, worker: str, task: str) -> bool:
+        """The worker gives ``task`` back (a ``task`` abandon event); False when they do not hold it.
+
+        A task in hand is put down where the worker stands, as when they leave the cell.
+
+        Raises:
+            CellError: unknown worker or task.
+        """
+        w = self._worker(worker)
+        self._object(task)
+        if task in self.done or self.claims.get(task) != worker:
+            return False
+        if w.task == task:
+            self._worker_abandon(w)
+            return True
+        if task in w.queue:
+            w.queue.remove(task)
+        del self.claims[task]
+        self.version += 1
+        self._task_event(task, worker, "abandon")
         return True
 
     def set_present(self, worker: str, present: bool) -> None:

@@ -157,6 +157,16 @@ class SimSession:
         with self._lock:
             self._pending.append(("claim", worker_id, task_id))
 
+    def release(self, worker_id: str, task_id: str) -> None:
+        """Queue a worker giving a claimed task back; applied at the start of the next tick.
+
+        Raises:
+            CellError: no such worker or task (checked at once, in the caller's thread).
+        """
+        self.cell.check_intention(worker_id, task_id)
+        with self._lock:
+            self._pending.append(("release", worker_id, task_id))
+
     def set_present(self, worker_id: str, present: bool) -> None:
         """Queue a worker entering or leaving; applied at the start of the next tick.
 
@@ -223,6 +233,8 @@ class SimSession:
         for kind, worker, arg in pending:
             if kind == "claim":
                 cell.claim(worker, str(arg))
+            elif kind == "release":
+                cell.release(worker, str(arg))
             else:
                 cell.set_present(worker, bool(arg))
 

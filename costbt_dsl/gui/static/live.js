@@ -1,26 +1,46 @@
 // costbt serve: the connection both pages share. Updates are pushed by the server (Server-Sent
 // Events); the pages never poll. A dropped stream reconnects by itself and starts again from the
-// server's snapshot.
+// server's snapshot; while it is down the page says so (the #conn-banner) and its controls are off.
 "use strict";
 
 const Live = (() => {
-  const params = new URLSearchParams(window.location.search);
-  const token = params.get("token") || sessionStorage.getItem("costbt-token") || "";
-  if (params.get("token")) sessionStorage.setItem("costbt-token", params.get("token"));
+  // A page opened with the token (now in an HttpOnly cookie, out of the address bar) carries it
+  // here for the POST header; on loopback there is none and none is needed.
+  const meta = document.querySelector('meta[name="costbt-token"]');
+  const token = meta ? meta.getAttribute("content") || "" : "";
+  /** Seconds before a stream the server ended (or refused) is opened again. */
+  const REOPEN_MS = 2000;
+  let connected = false;
 
-  /** URL of an API path, carrying the token for GET requests that cannot send headers. */
+  /** URL of a path of this server (the cookie carries the token). */
   function url(path) {
-    return token ? `${path}?token=${encodeURIComponent(token)}` : path;
+    return path;
   }
 
-  /** POST a JSON body with the token header; resolves to {ok, status, body}. */
+  /** POST a JSON body with the token header; resolves to {ok, status, body}, never rejects. */
   async function post(path, body) {
     const headers = { "Content-Type": "application/json" };
     if (token) headers["X-Costbt-Token"] = token;
-    const resp = await fetch(path, { method: "POST", headers, body: JSON.stringify(body), credentials: "same-origin" });
+    let resp;
+    try {
+      resp = await fetch(path, { method: "POST", headers, body: JSON.stringify(body), credentials: "same-origin" });
+    } catch (e) {
+      return { ok: false, status: 0, body: { message: "the server cannot be reached: nothing was sent to the robot" } };
+    }
     let data = {};
     try { data = await resp.json(); } catch (e) { data = {}; }
     return { ok: resp.ok, status: resp.status, body: data };
+  }
+
+  function showConn(kind) {
+    connected = kind === "live";
+    const dot = document.getElementById("conn");
+    if (dot) {
+      dot.className = `conn ${kind}`;
+      dot.title = connected ? "connected" : kind === "lost" ? "connection lost" : "connecting…";
+    }
+    const banner = document.getElementById("conn-banner");
+    if (banner) banner.hidden = kind !== "lost";
   }
 
   /**
@@ -30,12 +50,22 @@ const Live = (() => {
   function connect({ onState, onBatch, onConn }) {
     let seq = 0;
     let source = null;
+    let timer = null;
+    function lost() {
+      showConn("lost");
+      if (onConn) onConn("lost");
+    }
+    function reopen() {
+      if (source) source.close();
+      if (timer === null) timer = setTimeout(() => { timer = null; open(); }, REOPEN_MS);
+    }
     function open() {
       source = new EventSource(url("/api/events"));
       source.addEventListener("state", (e) => {
         const snap = JSON.parse(e.data);
         seq = snap.seq || 0;
-        onConn("live");
+        showConn("live");
+        if (onConn) onConn("live");
         onState(snap);
       });
       source.addEventListener("trace", (e) => {
@@ -45,10 +75,31 @@ const Live = (() => {
         onBatch(batch.state, batch.events);
       });
       source.addEventListener("overflow", () => { source.close(); open(); });
-      source.addEventListener("bye", () => { source.close(); onConn("lost"); });
-      source.onerror = () => onConn("lost");
+      source.addEventListener("bye", () => { lost(); reopen(); });
+      source.onerror = () => {
+        lost();
+        // the browser retries by itself unless the server answered with an error: then we do
+        if (source.readyState === EventSource.CLOSED) reopen();
+      };
     }
+    showConn("connecting");
     open();
+  }
+
+  /** Whether the event stream is up. */
+  function isConnected() {
+    return connected;
+  }
+
+  /** Why the run ended, in words, from a state's `finished` and `error`. */
+  function endText(s) {
+    if (!s.over) return "";
+    const status = (s.finished && s.finished.status) || s.root;
+    if (s.error) return `The run has ended: a node failed (${s.error}). Nothing more will happen.`;
+    if (status === "SUCCESS") return "The run is over: the tree succeeded. Nothing more will happen.";
+    if (status === "FAILURE") return "The run is over: the tree failed. Nothing more will happen.";
+    return "The run has ended before the tree finished (its time ran out, or the server was stopped). "
+      + "Nothing more will happen.";
   }
 
   /** Text for a number of seconds. */
@@ -68,5 +119,5 @@ const Live = (() => {
     return node;
   }
 
-  return { token, url, post, connect, seconds, el };
+  return { token, url, post, connect, isConnected, endText, seconds, el };
 })();

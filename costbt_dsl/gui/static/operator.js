@@ -27,8 +27,11 @@
     $("f-robot").textContent = r.carrying ? `carrying ${r.carrying}` : (r.task || "idle");
     $("f-plan").textContent = s.plan && s.plan.length ? s.plan.join(" → ") : "–";
     $("title").textContent = `${s.tree} · operator · ${s.backend}`;
+    $("over-banner").hidden = !s.over;
+    $("over-banner").textContent = Live.endText(s);
     $("task-rows").replaceChildren(...s.tasks.map((t) => {
-      const st = t.done ? "done" : t.robot_holds ? "robot carrying" : t.pending ? "claim pending" : "";
+      const st = t.done ? "done" : t.robot_holds ? "robot carrying" : t.pending ? "claim pending"
+        : t.releasing ? "release pending" : "";
       return Live.el("tr", { "data-task": t.id },
         Live.el("td", { text: t.id }),
         Live.el("td", { text: typeof t.cost === "number" ? t.cost.toFixed(3) : "–" }),
@@ -98,7 +101,7 @@
       facts(s);
     },
     onBatch: (s, events) => { facts(s); onEvents(events, true); },
-    onConn: (kind) => { $("conn").className = `conn ${kind}`; },
+    onConn: () => {},
   });
   loadTree();
 })();
