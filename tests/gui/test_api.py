@@ -320,7 +320,7 @@ DEEP = b"[" * 3000
 
 
 @pytest.mark.parametrize("path", ["/api/claim", "/api/release", "/api/presence"])
-@pytest.mark.parametrize("body", [DEEP, b'{"worker": ' + b"[" * 2000, b'{"worker": "worker", "task": ' + b"{" * 1500])
+@pytest.mark.parametrize("body", [DEEP, b'{"worker": ' + b"[" * 2000, b'{"worker": "worker", "task": ' + b"[" * 1500])
 def test_a_deeply_nested_body_is_400_not_a_server_error(client: TestClient, path: str, body: bytes) -> None:
     """Issue 13.1: the parser's RecursionError is bad input (400 bad-json), never a 500 with a traceback."""
     refused(client.post(path, content=body, headers={"Content-Type": "application/json"}), "bad-json")
