@@ -22,6 +22,7 @@ from costbt_dsl.gui.sessions import SessionOptions
 from costbt_dsl.gui.ticked_session import TickedSession
 from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.runner import halt_tree
+from costbt_dsl.runtime.status import status_name
 from costbt_dsl.runtime.trace import TraceWriter
 
 if TYPE_CHECKING:
@@ -88,6 +89,14 @@ class SimLiveSession(TickedSession):
         """Queue ``worker`` entering or leaving the cell."""
         require_known("worker", worker, self._info.workers)
         self.sim.set_present(worker, bool(present))
+
+    def _end_reason(self) -> str:
+        sim = self.sim
+        if sim.error is not None:
+            return f"a node raised: {sim.error}"
+        if sim.ticks >= sim.program.ticks():
+            return f"the scenario's duration ran out after {sim.ticks} tick(s)"
+        return f"the tree returned {status_name(sim.status)} after {sim.ticks} tick(s)"
 
     def _run_finished(self) -> bool:
         return self.sim.finished

@@ -7,12 +7,15 @@ ticker, the session's facts and an idempotent :meth:`stop`.
 
 from __future__ import annotations
 
+import logging
 import threading
 from abc import ABC, abstractmethod
 
 from costbt_dsl.gui.session_protocol import SessionInfo, require_known
 from costbt_dsl.gui.ticker import Ticker
 from costbt_dsl.runtime.trace import TraceWriter
+
+LOG = logging.getLogger("costbt.gui")
 
 #: Seconds a second caller of :meth:`TickedSession.stop` waits for the first to end the run.
 STOP_WAIT_S = 30.0
@@ -31,7 +34,7 @@ class TickedSession(ABC):
     def __init__(self, writer: TraceWriter, info: SessionInfo, speed: float, name: str) -> None:
         self.writer = writer
         self._info = info
-        self._ticker = Ticker(self.step, info.period, speed, name=name, on_end=self.stop)
+        self._ticker = Ticker(self.step, info.period, speed, name=name, on_end=self._ended_by_itself)
         self._stop_lock = threading.Lock()
         self._stopped = False
         self._ended = threading.Event()
@@ -80,6 +83,15 @@ class TickedSession(ABC):
             self._finish(self._ticker.lock)
         finally:
             self._ended.set()
+
+    def _ended_by_itself(self) -> None:
+        """The ticker saw the run over: end it now (``end`` in the trace) and say so once in the log."""
+        self.stop()
+        LOG.warning("the run is over (%s); the pages say so, Ctrl-C stops the server", self._end_reason())
+
+    def _end_reason(self) -> str:
+        """Why the run ended, in words (a subclass may know better)."""
+        return "the tree finished, a node raised, or its time ran out"
 
     # -- what a subclass supplies -----------------------------------------------------------
     @abstractmethod

@@ -337,7 +337,7 @@ def test_a_deeply_nested_body_keeps_the_connection_on_a_real_server(tmp_path: Pa
         assert c.post("/api/presence", json={"worker": "worker", "present": True}).status_code == 202
 
 
-def test_a_run_ended_by_its_duration_is_over_at_once(tmp_path: Path) -> None:
+def test_a_run_ended_by_its_duration_is_over_at_once(tmp_path: Path, caplog: Any) -> None:
     """Issue 13.2: at the scenario's duration the trace ends (`end`), the state is over, intentions are refused."""
     s = make_served(
         tmp_path / "t.jsonl", ServeConfig(), speed=20.0, start_session=True, scenario=short_scenario(tmp_path, 1)
@@ -355,6 +355,8 @@ def test_a_run_ended_by_its_duration_is_over_at_once(tmp_path: Path) -> None:
         refused(c.post("/api/claim", json={"worker": "worker", "task": "rotor"}), "run-over")
         refused(c.post("/api/release", json={"worker": "worker", "task": "rotor"}), "run-over")
         assert not s.session.running
+        wait_for("the log line", lambda: any("the run is over" in r.getMessage() for r in caplog.records))
+        assert any("the scenario's duration ran out after" in r.getMessage() for r in caplog.records)
     ends = [e for e in s.events() if e["event"] == "end"]
     assert len(ends) == 1  # the shutdown does not end it twice
 

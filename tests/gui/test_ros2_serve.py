@@ -233,6 +233,10 @@ def test_a_claim_from_the_page_is_published_heard_planned_around_and_done_by_the
             assert client.post("/api/claim", json={"worker": "worker", "task": task}).json()["error"] == (
                 "already-claimed"
             )
+            # the robot process keeps a claim its worker holds: the page cannot give one back on ros2
+            assert client.get("/api/state").json()["releasable"] is False
+            release = client.post("/api/release", json={"worker": "worker", "task": task})
+            assert release.status_code == 409 and release.json()["error"] == "release-unsupported"
             # the backend's own world reader heard the published claim: the trace's claim, then plans without it
             _wait("the claim in the trace", lambda: _claim_index(_trace(trace_path), task, "worker") is not None)
             _wait(
