@@ -187,7 +187,7 @@ class _Handlers:
         self.config = config
         self.limits = limits
         self.assets = _static_files()
-        self.snapshots = SnapshotCache(self._build_snapshot, lambda: self.state.seq)
+        self.snapshots = SnapshotCache(self._build_snapshot, lambda: self.state.version)
 
     # -- pages -----------------------------------------------------------------------------
     def page(self, name: str) -> Callable[[Request], Any]:
@@ -217,14 +217,14 @@ class _Handlers:
         return Response(text, media_type="application/json", headers=_NO_CACHE)
 
     def _build_snapshot(self) -> tuple[int, str]:
-        """The full snapshot as JSON text and the ``seq`` it holds (on a worker thread)."""
+        """The full snapshot as JSON text and the state's ``version`` it holds (on a worker thread)."""
         snap = self.state.snapshot()
         info = self.session.info
         snap["period"] = info.period
         snap["presence_settable"] = info.presence_settable
         snap["releasable"] = info.releasable
         snap["diagram"] = self.drawing is not None and self.drawing.svg is not None
-        return int(snap["seq"]), json.dumps(snap, separators=(",", ":"), allow_nan=False, default=str)
+        return int(snap["version"]), json.dumps(snap, separators=(",", ":"), allow_nan=False, default=str)
 
     async def tree_svg(self, request: Request) -> Response:
         """The tree's SVG, nodes tagged with their paths."""

@@ -66,6 +66,9 @@ class LiveState:
         self.tree = tree
         self.backend = backend
         self._lock = threading.Lock()
+        #: Bumped by every change (a batch, or an intention the page sent): a cached snapshot of an
+        #: older version is stale.
+        self.version = 0
         self.seq = 0
         self.tick = 0
         self.time = 0.0
@@ -93,6 +96,7 @@ class LiveState:
     def apply(self, events: Iterable[Mapping[str, Any]], seq: int = 0) -> None:
         """Fold trace events into the state, in order; ``seq`` numbers the batch (see events.py)."""
         with self._lock:
+            self.version += 1
             self.seq = seq
             for ev in events:
                 self._apply(ev)
@@ -216,11 +220,13 @@ class LiveState:
     def note_pending(self, task: str, worker: str) -> None:
         """Remember a claim handed to the session that the trace has not shown yet."""
         with self._lock:
+            self.version += 1
             self.pending_claims[task] = worker
 
     def note_release(self, task: str, worker: str) -> None:
         """Remember a release handed to the session that the trace has not shown yet."""
         with self._lock:
+            self.version += 1
             if self.pending_claims.get(task) == worker:
                 del self.pending_claims[task]
                 if self.claims.get(task) != worker:
@@ -230,6 +236,7 @@ class LiveState:
     def note_presence(self, worker: str, present: bool) -> None:
         """Remember the presence the page asked for ``worker``."""
         with self._lock:
+            self.version += 1
             self.presence_set[worker] = present
 
     def robot_carrying(self) -> str | None:
@@ -271,6 +278,7 @@ class LiveState:
                 "tree": self.tree,
                 "backend": self.backend,
                 "seq": self.seq,
+                "version": self.version,
                 "tick": self.tick,
                 "time": self.time,
                 "workers": list(self.workers),

@@ -6,8 +6,9 @@ snapshot for each of them on the event loop held every other request up (a claim
 every client that asks while a build runs, or before the next batch, shares that one text.
 
 A client subscribes to the stream *before* it asks for the snapshot, so the snapshot it gets must
-hold every batch folded before that moment: :meth:`SnapshotCache.get` takes the state's ``seq``
-when asked and only accepts a text built from that ``seq`` or a later one.
+hold every change made before that moment (every batch folded, every intention the page sent):
+:meth:`SnapshotCache.get` takes the state's ``version`` when asked and only accepts a text built
+from that version or a later one.
 """
 
 from __future__ import annotations
@@ -23,13 +24,13 @@ class SnapshotCache:
     """One serialised snapshot per batch, shared by every client (see the module docstring).
 
     Args:
-        build: returns ``(seq, json_text)`` of the state now; called on a worker thread.
-        current_seq: the state's ``seq`` now (cheap; called on the loop).
+        build: returns ``(version, json_text)`` of the state now; called on a worker thread.
+        current_version: the state's ``version`` now (cheap; called on the loop).
     """
 
-    def __init__(self, build: Callable[[], tuple[int, str]], current_seq: Callable[[], int]) -> None:
+    def __init__(self, build: Callable[[], tuple[int, str]], current_version: Callable[[], int]) -> None:
         self._build = build
-        self._current_seq = current_seq
+        self._current_version = current_version
         self._text: tuple[int, str] | None = None
         self._inflight: asyncio.Future[tuple[int, str]] | None = None
         #: Snapshots built so far (for tests and diagnostics).
@@ -39,7 +40,7 @@ class SnapshotCache:
 
     async def get(self) -> str:
         """The snapshot as JSON text, holding at least every batch folded when this was called."""
-        wanted = self._current_seq()
+        wanted = self._current_version()
         while True:
             cached = self._text
             if cached is not None and cached[0] >= wanted:
@@ -48,16 +49,16 @@ class SnapshotCache:
             if flight is None or flight.done():
                 flight = asyncio.ensure_future(self._fly())
                 self._inflight = flight
-            seq, text = await asyncio.shield(flight)
-            if seq >= wanted:
+            version, text = await asyncio.shield(flight)
+            if version >= wanted:
                 return text
 
     async def _fly(self) -> tuple[int, str]:
         """One build on a worker thread; the text is cached before any waiter resumes."""
-        seq, text = await asyncio.to_thread(self._run_build)
-        if self._text is None or seq > self._text[0]:
-            self._text = (seq, text)
-        return seq, text
+        version, text = await asyncio.to_thread(self._run_build)
+        if self._text is None or version > self._text[0]:
+            self._text = (version, text)
+        return version, text
 
     def _run_build(self) -> tuple[int, str]:
         self.builds += 1

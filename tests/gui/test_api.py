@@ -370,10 +370,12 @@ def test_a_claim_from_outside_the_cell_is_refused(client: TestClient, served: Se
     assert client.get("/api/state").json()["present"] == {"worker": False}
     served.session.step()
     assert not [e for e in served.events() if e["event"] == "task" and e["agent"] == "worker"]
+    assert client.get("/api/state").json()["present"] == {"worker": False}
     # entering and claiming before the next tick: the presence applies first, the claim holds
     enter(client)
-    assert client.get("/api/state").json()["present"] == {"worker": True}
+    assert client.get("/api/state").json()["present"] == {"worker": True}  # not a snapshot of before
     assert client.post("/api/claim", json={"worker": "worker", "task": "rotor"}).status_code == 202
+    assert next(t for t in client.get("/api/state").json()["tasks"] if t["id"] == "rotor")["pending"] is True
     served.session.step()
     assert served.state.claims.get("rotor") == "worker"
     # leaving withdraws the claim (the cell's abandon): the robot plans the rotor again
