@@ -112,6 +112,7 @@ def serve(
         except SessionUnavailable as exc:
             usage_error(str(exc))
         state.workers = session.info.workers
+        state.presence_settable = session.info.presence_settable
         token = new_token()
         app = create_app(session, fanout, drawing, ServeConfig(token=token))
         server = make_server(app, fanout)

@@ -91,6 +91,8 @@ class LiveState:
         self.pending_releases: dict[str, str] = {}
         #: The presence the page last asked for, per worker (the sim keeps it from then on).
         self.presence_set: dict[str, bool] = {}
+        #: Whether the page sets presence (sim); False when it comes from sensors (ros2).
+        self.presence_settable = True
 
     # -- writing (the tree's thread) ---------------------------------------------------------
     def apply(self, events: Iterable[Mapping[str, Any]], seq: int = 0) -> None:
@@ -207,10 +209,18 @@ class LiveState:
             return self._present(worker)
 
     def _present(self, worker: str) -> bool:
-        """The presence the page last set for ``worker`` (queued intentions apply in order, and the sim
-        keeps a set presence from then on), else the cell's ``human_present`` (exact for one worker)."""
+        """Whether ``worker`` counts as in the cell.
+
+        The presence the page last set for them (queued intentions apply in order, and the sim keeps
+        a set presence from then on); else the cell's ``human_present`` (any worker in the cell) when
+        that can only mean them: one worker, or presence read from sensors that do not say who.
+        With several workers whose presence the page sets, one it never set counts as outside: a
+        claim is refused (they switch in first) rather than held for a worker who may be away.
+        """
         if worker in self.presence_set:
             return self.presence_set[worker]
+        if len(self.workers) > 1 and self.presence_settable:
+            return False
         return self.human_present is True
 
     def _over(self) -> bool:

@@ -95,6 +95,7 @@ def make_served(
     fanout = TraceFanout(state, tee)
     session = open_session("sim", loaded, options, fanout)
     state.workers = session.info.workers
+    state.presence_settable = session.info.presence_settable
     kwargs: dict[str, Any] = {"start_session": start_session}
     if clock is not None:
         kwargs["clock"] = clock

@@ -290,3 +290,21 @@ def test_refusal_log_writes_one_line_per_client_and_code_per_window() -> None:
         assert out.getvalue().splitlines()[-1] == "… 1 more 401 token-missing from 10.0.0.9 in the last 0 s"
     finally:
         logger.removeHandler(handler)
+
+
+def test_who_counts_as_in_the_cell() -> None:
+    """Issue 13.3: the cell's human_present means one worker only when it can mean nobody else."""
+    present = [{"event": "blackboard", "tick": 1, "time": 0.0, "values": {"human_present": True}}]
+    one = LiveState(["a"], ["w"], "T", "sim")
+    assert one.claim_refusal("a", "w") == "not-present"
+    one.apply(present, 1)
+    assert one.worker_present("w") and one.claim_refusal("a", "w") is None
+    two = LiveState(["a"], ["w", "v"], "T", "sim")
+    two.apply(present, 1)  # somebody is in: not necessarily w
+    assert two.claim_refusal("a", "w") == "not-present"
+    two.note_presence("w", True)
+    assert two.claim_refusal("a", "w") is None and two.claim_refusal("a", "v") == "not-present"
+    sensors = LiveState(["a"], ["w", "v"], "T", "ros2")
+    sensors.presence_settable = False  # the sensors say "a human", and the page cannot say who
+    sensors.apply(present, 1)
+    assert sensors.claim_refusal("a", "v") is None

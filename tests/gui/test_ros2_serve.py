@@ -223,6 +223,7 @@ def test_a_claim_from_the_page_is_published_heard_planned_around_and_done_by_the
         assert session.info.backend == "ros2" and session.info.workers == ("worker",)
         assert session.info.tasks == ("gear1", "gear2", "rotor", "stator")
         state.workers = session.info.workers
+        state.presence_settable = session.info.presence_settable
         app = create_app(session, fanout, None, ServeConfig(token=TOKEN, claim_rate=100.0, claim_burst=100))
         with TestClient(app, base_url="http://127.0.0.1:8000", client=("127.0.0.1", 51000)) as client:
             _wait("a plan of two tasks or more", lambda: _a_task_to_claim(state) is not None)
