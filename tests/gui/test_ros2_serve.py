@@ -223,6 +223,7 @@ def test_a_claim_from_the_page_is_published_heard_planned_around_and_done_by_the
         assert session.info.backend == "ros2" and session.info.workers == ("worker",)
         assert session.info.tasks == ("gear1", "gear2", "rotor", "stator")
         state.workers = session.info.workers
+        state.presence_settable = session.info.presence_settable
         app = create_app(session, fanout, None, ServeConfig(token=TOKEN, claim_rate=100.0, claim_burst=100))
         with TestClient(app, base_url="http://127.0.0.1:8000", client=("127.0.0.1", 51000)) as client:
             _wait("a plan of two tasks or more", lambda: _a_task_to_claim(state) is not None)
@@ -233,6 +234,10 @@ def test_a_claim_from_the_page_is_published_heard_planned_around_and_done_by_the
             assert client.post("/api/claim", json={"worker": "worker", "task": task}).json()["error"] == (
                 "already-claimed"
             )
+            # the robot process keeps a claim its worker holds: the page cannot give one back on ros2
+            assert client.get("/api/state").json()["releasable"] is False
+            release = client.post("/api/release", json={"worker": "worker", "task": task})
+            assert release.status_code == 409 and release.json()["error"] == "release-unsupported"
             # the backend's own world reader heard the published claim: the trace's claim, then plans without it
             _wait("the claim in the trace", lambda: _claim_index(_trace(trace_path), task, "worker") is not None)
             _wait(
