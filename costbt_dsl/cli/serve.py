@@ -124,7 +124,8 @@ def serve(
             server.run(sockets=[sock])
         finally:
             session.stop()
-        sys.stdout.write(f"stopped: the tree was halted after {state.tick} tick(s)\n")
+        how = "the run had ended" if session.ended_by_itself else "the tree was halted"
+        sys.stdout.write(f"stopped: {how} after {state.tick} tick(s)\n")
         sys.stdout.flush()
     raise typer.Exit(EXIT_OK)
 

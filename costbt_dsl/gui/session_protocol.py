@@ -91,6 +91,11 @@ class LiveSession(Protocol):
         """True while the session's thread ticks the tree."""
         ...
 
+    @property
+    def ended_by_itself(self) -> bool:
+        """True when the run ended on its own (the root finished, a node raised, the duration), not by ``stop``."""
+        ...
+
 
 def require_known(kind: str, value: str, known: Sequence[str]) -> None:
     """Raise IntentionError unless ``value`` is one of ``known`` (``kind`` names it in the message)."""

@@ -38,6 +38,7 @@ class TickedSession(ABC):
         self._stop_lock = threading.Lock()
         self._stopped = False
         self._ended = threading.Event()
+        self._by_itself = False
 
     @property
     def info(self) -> SessionInfo:
@@ -48,6 +49,11 @@ class TickedSession(ABC):
     def running(self) -> bool:
         """True while the ticker thread lives."""
         return self._ticker.running
+
+    @property
+    def ended_by_itself(self) -> bool:
+        """True when the run ended on its own (root finished, a node raised, the duration), not by :meth:`stop`."""
+        return self._by_itself
 
     def start(self) -> None:
         """Start ticking at the session's pace."""
@@ -86,6 +92,7 @@ class TickedSession(ABC):
 
     def _ended_by_itself(self) -> None:
         """The ticker saw the run over: end it now (``end`` in the trace) and say so once in the log."""
+        self._by_itself = True
         self.stop()
         LOG.warning("the run is over (%s); the pages say so, Ctrl-C stops the server", self._end_reason())
 

@@ -19,7 +19,7 @@ from costbt_dsl.runtime.clock import VirtualClock
 from costbt_dsl.runtime.engine import Tree
 from costbt_dsl.runtime.interrupt import holding_signals, signal_gate, signum_of
 from costbt_dsl.runtime.node import NodeRuntimeError, RuntimeNode
-from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS
+from costbt_dsl.runtime.status import FAILURE, IDLE, RUNNING, SUCCESS
 
 #: Root tick calls made when neither a tick count nor --until-done limits a run that never ends.
 SAFETY_TICKS = 100_000
@@ -137,6 +137,8 @@ def run(
         err = NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None))
         _stop_on_error(tree, observer, outcome, err, err.node, k)
     with holding_signals():
+        if outcome.error is None and outcome.interrupted is None and tree.root.status == RUNNING:
+            _stop_at_end(tree, observer, outcome)
         if observer is not None:
             observer.on_end(outcome.ticks, outcome.status)
         driver = tree.ctx.async_driver
@@ -146,7 +148,7 @@ def run(
 
 
 def _stop_on_signal(tree: Tree, observer: RunObserver | None, outcome: RunOutcome) -> None:
-    """Halt every running node after a stop signal; the root is then IDLE (``end`` says so).
+    """Halt every running node after a stop signal (``end`` keeps the last root status).
 
     A halt that raises does not keep the others running (:meth:`Tree.halt_tree`); its error is kept
     in the outcome, after the signal.
@@ -158,7 +160,19 @@ def _stop_on_signal(tree: Tree, observer: RunObserver | None, outcome: RunOutcom
     except Exception as exc:  # a backend leaf's halt raised something else
         outcome.error = NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None))
         outcome.error_node = outcome.error.node
-    outcome.status = tree.root.status
+
+
+def _stop_at_end(tree: Tree, observer: RunObserver | None, outcome: RunOutcome) -> None:
+    """The run is over (its tick count, the safety limit) with the tree still RUNNING: halt it, as a
+    shutdown does, so nothing is left running (a robot's goal is canceled). A halt that raises is
+    reported like a node's error (exit 4)."""
+    try:
+        halt_tree(tree, observer)
+    except NodeRuntimeError as exc:
+        _stop_on_error(tree, observer, outcome, exc, exc.node, outcome.ticks)
+    except Exception as exc:  # a backend leaf's halt raised something else
+        err = NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None))
+        _stop_on_error(tree, observer, outcome, err, err.node, outcome.ticks)
 
 
 def root_tick(

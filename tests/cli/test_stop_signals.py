@@ -105,7 +105,7 @@ def _assert_clean_stop(proc: subprocess.Popen[str], trace: Path, sig: signal.Sig
     last_halt_tree = len(names) - 1 - names[::-1].index("halt_tree")
     assert "halt" in names[last_halt_tree:], names[last_halt_tree:]
     end = events[-1]
-    assert end["status"] == "IDLE"
+    assert end["status"] == "RUNNING"  # the last root status: the tree was running when stopped
     ticked = max(int(e["tick"]) for e in events if e["event"] == "tick")  # type: ignore[call-overload]
     assert end["ticks"] == ticked
     assert f"at tick {ticked};" in lines[0]
@@ -261,3 +261,28 @@ def test_a_sweep_stops_on_a_signal_to_its_process_group(tmp_path: Path, sig: sig
     assert proc.returncode == 128 + sig, (out, err)
     assert "Traceback" not in err
     assert err.strip().splitlines()[-1] == f"costbt: interrupted by {sig.name}", err
+
+
+def test_a_run_that_ends_with_the_tree_running_halts_it_before_end(tmp_path: Path) -> None:
+    """``--ticks`` ran out while a node runs: it is halted (as a shutdown halts it), then ``end``."""
+    (tmp_path / "hold_nodes.py").write_text(HALT_NODES, encoding="utf-8")
+    tree = tmp_path / "hold.xml"
+    tree.write_text(HOLD, encoding="utf-8")
+    trace, marker = tmp_path / "run.jsonl", tmp_path / "halted.txt"
+    import os
+
+    done = subprocess.run(
+        [COSTBT, "run", str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "5", "--trace", str(trace)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "HALT_FILE": str(marker)},
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "RUNNING after 5 tick(s)"
+    assert marker.read_text(encoding="utf-8") == "halted\n"
+    names = [e["event"] for e in _events(trace)]
+    assert names[-1] == "end" and names[-2] == "blackboard"
+    tail = names[names.index("halt_tree") :]
+    assert tail.count("halt") == 2 and "tick" not in tail, tail  # Hold and its Sequence, after the 5th tick
+    assert _events(trace)[-1] == {"event": "end", "ticks": 5, "status": "RUNNING"}

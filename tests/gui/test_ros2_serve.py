@@ -333,8 +333,9 @@ def test_costbt_serve_backend_ros2_claim_then_ctrl_c(tmp_path: Path, robot: Robo
         proc.kill()
     assert code == 0, err
     assert "Traceback" not in err
-    assert "stopped: the tree was halted after" in out
     events = _trace(trace)
+    ended = any(e["event"] == "root" and e["status"] in ("SUCCESS", "FAILURE") for e in events)
+    assert ("stopped: the run had ended after" if ended else "stopped: the tree was halted after") in out
     i = _claim_index(events, task, "worker")
     assert i is not None
     names = [e["event"] for e in events]

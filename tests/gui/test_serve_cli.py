@@ -145,6 +145,25 @@ def test_a_signal_halts_the_tree_and_exits_0(started: tuple[ServeProcess, str], 
     assert any(e["event"] == "task" and e.get("agent") == "worker" and e.get("task") == "stator" for e in events)
 
 
+def test_a_run_that_ended_by_itself_says_so_when_the_server_stops(tmp_path: Path) -> None:
+    """The run ran out of time before the signal: the last line says the run had ended, not that Ctrl-C halted it."""
+    short = tmp_path / "short.scenario.yaml"
+    short.write_text(SCENARIO.read_text("utf-8").replace("duration: 3600", "duration: 2"), "utf-8")
+    p = ServeProcess(str(EXPERIMENT), "--scenario", str(short), "--port", "0", "--speed", "20")
+    try:
+        base = p.wait_url().rstrip("/")
+        with httpx.Client(base_url=base, timeout=10) as c:
+            deadline = time.monotonic() + 60
+            while not c.get("/api/state").json()["over"]:
+                assert time.monotonic() < deadline, "the run never ended"
+                time.sleep(0.1)
+        code, out, err = p.stop(signal.SIGTERM)
+    finally:
+        p.kill()
+    assert code == 0 and "Traceback" not in err, err
+    assert re.search(r"stopped: the run had ended after \d+ tick\(s\)", out), out
+
+
 def test_a_lan_bind_prints_the_token_url_and_a_qr_code(tmp_path: Path) -> None:
     addr = lan_address()
     if addr is None:
