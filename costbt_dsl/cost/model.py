@@ -28,6 +28,16 @@ Caches: the set of remaining tasks (and T over it) is recomputed only when ``tas
 (a list that grows is applied incrementally), the WISHA term only when ``human_landmarks``
 changes, ξ·E + υ·T only when one of those or ξ, υ change; per tick only R and H are computed.
 
+A missing world input is never a silent zero: when a term with a non-zero weight in this tick's
+rule needs an entry that is not set (R: ``robot_position``; H, while ``human_present``:
+``human_position``) and tasks remain, the costs cannot be compared. The term is left out of the
+sums, the key is in :attr:`CostResult.missing`, and the reason is in :attr:`CostResult.unavailable`
+and on the written ``task_costs`` (:attr:`CostView.incomplete`): a cost-ordered node reading it
+fails the tick with a run-time error naming the entry (:mod:`costbt_dsl.runtime.cost_nodes`), and
+:func:`select` / :func:`rank` raise :class:`~costbt_dsl.cost.world.CostInputError`. A backend
+whose world arrives asynchronously waits for the entries first (:meth:`CostEvaluator.missing_inputs`
+says which). A term whose weight is 0 this tick needs nothing.
+
 Task claims (``task_claims``) do not change costs: the tasks a human claimed still get costs (and
 count in the normalization); :func:`select` and :func:`rank` leave out the tasks claimed by another
 agent, as SPEC.md §4 asks of a cost-ordered node's plan.
@@ -99,15 +109,25 @@ class CostView(Mapping[str, float]):
         position: document index → position in ``values`` (-1 for a task that is done).
         ids: the ids of ``values``' entries, in document order (an object array).
         values: one value per remaining task.
+        incomplete: why these values cannot be compared (a weighted term's world input is not set;
+            see the module docstring), empty when they can.
     """
 
-    __slots__ = ("_index", "_position", "_ids", "_values")
+    __slots__ = ("_index", "_position", "_ids", "_values", "incomplete")
 
-    def __init__(self, index: Mapping[str, int], position: np.ndarray, ids: np.ndarray, values: np.ndarray) -> None:
+    def __init__(
+        self,
+        index: Mapping[str, int],
+        position: np.ndarray,
+        ids: np.ndarray,
+        values: np.ndarray,
+        incomplete: tuple[str, ...] = (),
+    ) -> None:
         self._index = index
         self._position = position
         self._ids = ids
         self._values = values
+        self.incomplete = incomplete
 
     def __getitem__(self, key: str) -> float:
         i = self._index.get(key) if isinstance(key, str) else None
@@ -196,7 +216,9 @@ class CostResult:
         task_cost_terms: ``terms`` as mappings.
         cost_weights: ``weights`` as ``{"eta", "rho", "xi", "upsilon"}``.
         claims: ``task_claims`` as read.
-        missing: blackboard keys a used term needed but that were not set (that term is 0).
+        missing: blackboard keys a used term needed but that were not set (that term is left out).
+        unavailable: of those, the keys of terms weighted non-zero this tick while tasks remain: the
+            costs cannot be compared (see the module docstring).
         schedule_errors: ``(rule index, message)`` of conditions that failed (taken as false).
         position: document index → position in ``ids`` (-1: done).
     """
@@ -216,6 +238,7 @@ class CostResult:
     schedule_errors: tuple[tuple[int, str], ...]
     position: np.ndarray
     evaluator: CostEvaluator = field(repr=False)
+    unavailable: tuple[str, ...] = ()
 
     def cost(self, task_id: str) -> float | None:
         """C_i of ``task_id``, or None when it is done or unknown."""
@@ -240,6 +263,21 @@ class _Remaining:
     static: np.ndarray | None = None
     #: The remaining tasks' positions as Python floats, for :func:`_travel_small`.
     points: tuple[tuple[float, float, float], ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class _Need:
+    """A world input this tick's costs need: the blackboard key, the term, its weight's name and value."""
+
+    key: str
+    term: str
+    weight: str
+    value: float
+
+    def reason(self) -> str:
+        return (
+            f"term {self.term} ({self.weight} = {self.value:g}) needs blackboard entry '{self.key}', which is not set"
+        )
 
 
 #: Up to this many remaining tasks the travel terms are computed with Python floats: numpy's fixed
@@ -471,10 +509,36 @@ class CostEvaluator:
         return static
 
     # -- per tick ---------------------------------------------------------------------------
-    def _missing(self, key: str, missing: list[str]) -> None:
+    def _missing(self, key: str, missing: list[str], need: _Need | None, unavailable: list[_Need]) -> None:
         if self.strict:
             raise CostInputError(key, "not set on the blackboard")
         missing.append(key)
+        if need is not None:
+            unavailable.append(need)
+
+    def _needs(self, w: Weights, rem: _Remaining, human_present: bool) -> list[_Need]:
+        """The world inputs this tick's costs need: a used term, weighted non-zero, with tasks left."""
+        if not rem.index.size:
+            return []
+        needs = []
+        if self._use_r and w.rho != 0.0:
+            needs.append(_Need(ROBOT_POSITION, "R", "rho", w.rho))
+        if self._use_h and w.eta != 0.0 and human_present:
+            needs.append(_Need(HUMAN_POSITION, "H", "eta", w.eta))
+        return needs
+
+    def missing_inputs(self, bb: Blackboard) -> tuple[str, ...]:
+        """The blackboard entries this tick's costs need (see the module docstring) that are not set.
+
+        For a backend to wait for before the tick; an empty tuple when the costs can be computed.
+
+        Raises:
+            CostInputError: a world-state entry has the wrong shape or type.
+        """
+        w = self.scheduler.choose(bb).weights
+        rem = self._remaining_for(read_done(bb))
+        needs = self._needs(w, rem, read_bool(bb, HUMAN_PRESENT))
+        return tuple(n.key for n in needs if read_position(bb, n.key) is None)
 
     def _landmarks(self, bb: Blackboard) -> Landmarks:
         """``human_landmarks`` (parsed once per value the backend stores, see :class:`LastValue`)."""
@@ -505,20 +569,23 @@ class CostEvaluator:
         rem = self._remaining_for(read_done(bb))
         zeros = rem.zeros
         missing: list[str] = []
+        unavailable: list[_Need] = []
+        human_present = read_bool(bb, HUMAN_PRESENT)
+        needs = {n.key: n for n in self._needs(w, rem, human_present)}
         h_raw = h = r_raw = r = e_raw = e = t_raw = t = zeros
         if self._use_r:
             robot = read_position(bb, ROBOT_POSITION)
             if robot is None:
-                self._missing(ROBOT_POSITION, missing)
+                self._missing(ROBOT_POSITION, missing, needs.get(ROBOT_POSITION), unavailable)
             elif 0 < rem.index.size <= self.small_task_count:
                 r_raw, r = _travel_small(rem.points, robot, None)
             elif rem.index.size:
                 r_raw = distances(rem.coordinates, robot)
                 r = _normalized(r_raw, zeros, nonnegative=True)
-        if self._use_h and read_bool(bb, HUMAN_PRESENT):
+        if self._use_h and human_present:
             human = read_position(bb, HUMAN_POSITION)
             if human is None:
-                self._missing(HUMAN_POSITION, missing)
+                self._missing(HUMAN_POSITION, missing, needs.get(HUMAN_POSITION), unavailable)
             elif 0 < rem.index.size <= self.small_task_count:
                 h_raw, h = _travel_small(rem.points, human, self.epsilon)
             elif rem.index.size:
@@ -542,7 +609,7 @@ class CostEvaluator:
                 _frozen(arr)
         terms = {"H": h, "R": r, "E": e, "T": t}
         index, position, ids = self.index, rem.position, rem.ids
-        task_costs = CostView(index, position, ids, costs)
+        task_costs = CostView(index, position, ids, costs, tuple(n.reason() for n in unavailable))
         term_views = {name: CostView(index, position, ids, arr) for name, arr in terms.items()}
         cost_weights = w.as_dict()
         claims = read_claims(bb)
@@ -566,12 +633,15 @@ class CostEvaluator:
             schedule_errors=choice.errors,
             position=position,
             evaluator=self,
+            unavailable=tuple(n.key for n in unavailable),
         )
 
 
 def _candidate_costs(
     result: CostResult, candidates: CandidateSet | Iterable[str], agent: str | None
 ) -> tuple[tuple[str, ...], np.ndarray]:
+    if result.unavailable:
+        raise CostInputError(result.unavailable[0], "; ".join(result.task_costs.incomplete))
     ev = result.evaluator
     if not (isinstance(candidates, CandidateSet) and candidates.owner is ev):
         candidates = ev.candidates(candidates.ids if isinstance(candidates, CandidateSet) else candidates)
@@ -612,6 +682,10 @@ def select(result: CostResult, candidates: CandidateSet | Iterable[str], agent: 
 
     Returns:
         The chosen task id, or None when no candidate qualifies.
+
+    Raises:
+        CostInputError: the costs cannot be compared: a weighted term's world input is not set
+            (:attr:`CostResult.unavailable`).
     """
     ids, cost = _candidate_costs(result, candidates, agent)
     if not ids:
@@ -621,7 +695,11 @@ def select(result: CostResult, candidates: CandidateSet | Iterable[str], agent: 
 
 
 def rank(result: CostResult, candidates: CandidateSet | Iterable[str], agent: str | None = "robot") -> list[str]:
-    """The qualifying candidates (see :func:`select`) by ascending cost, ties in candidate order: a plan."""
+    """The qualifying candidates (see :func:`select`) by ascending cost, ties in candidate order: a plan.
+
+    Raises:
+        CostInputError: as :func:`select`.
+    """
     ids, cost = _candidate_costs(result, candidates, agent)
     order = np.argsort(cost, kind="stable")
     return [ids[i] for i in order.tolist() if np.isfinite(cost[i])]

@@ -24,7 +24,10 @@ Each tick, in order:
 2. **The plan**: the remaining tasks (not done, not held) sorted by cost. A pending task without a
    cost (or with a cost that is not a number, or NaN) is a :class:`NodeRuntimeError` that names the
    task, the node and its source location. Tasks that are done or held need no cost (the cost
-   model gives done tasks none).
+   model gives done tasks none). Costs that cannot be compared because a world input of a weighted
+   term is not set (``task_costs.incomplete``, see :mod:`costbt_dsl.cost.model`: R without
+   ``robot_position``, H without ``human_position`` while the human is present) are a
+   :class:`NodeRuntimeError` too, naming the entry, never a plan made on a silent zero.
 3. **The running child** (the one that returned RUNNING on the previous tick) is ticked again —
    unless ``replan`` is true and the cheapest *other* pending task is cheaper than it by strictly
    more than ``hysteresis`` (``cost(running) - cost(best) > hysteresis``; exactly at the threshold
@@ -352,6 +355,12 @@ class _CostOrderedControl(BuiltinControl):
         if get is None or isinstance(costs, str):
             raise self.fail(f"{self._where()}: port 'costs' must be a map task id -> cost, got {costs!r}")
         source = port.text if port is not None and port.text else "'costs'"
+        incomplete = getattr(costs, "incomplete", ())
+        if incomplete:
+            raise self.fail(
+                f"{self._where()}: cannot order the pending tasks: the costs in {source} are incomplete: "
+                + "; ".join(str(r) for r in incomplete)
+            )
         cost = self._cost
         for i in pending:
             raw = get(tasks[i])

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from costbt_dsl.cost import CostEvaluator, rank, select
 from costbt_dsl.cost.reference import reference_evaluate, reference_select
+from costbt_dsl.cost.world import CostInputError
 from costbt_dsl.ir.tasks import TERMS, CostModel, Task, WeightRule, Weights, WeightSchedule
 from costbt_dsl.runtime.blackboard import Blackboard
 
@@ -96,6 +97,10 @@ def test_evaluator_equals_reference(
         for term in TERMS:
             assert got.task_cost_terms[term].to_dict() == pytest.approx(want.terms[term], rel=1e-9, abs=1e-12)
         candidates = data.draw(st.permutations(ids))
+        if got.unavailable:  # a weighted term lacks its world input: the costs cannot be compared
+            with pytest.raises(CostInputError):
+                select(got, candidates)
+            continue
         chosen = select(got, candidates)
         expected = reference_select(want, task_list, candidates)
         if chosen != expected:  # only a float tie may differ: then the two costs agree

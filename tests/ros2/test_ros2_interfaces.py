@@ -54,7 +54,7 @@ def test_parameters_are_key_value_pairs(types: RosTypes) -> None:
 
 def test_human_intention_constants(types: RosTypes) -> None:
     consts, _fields_ = types.store.fielddefs["costbt_interfaces/msg/HumanIntention"]
-    assert [(n, v) for n, _t, v in consts] == [("CLAIM", 1), ("RELEASE", 2), ("DONE", 3)]
+    assert [(n, v) for n, _t, v in consts] == [("CLAIM", 1), ("RELEASE", 2), ("DONE", 3), ("START", 4)]
 
 
 def test_cancel_goal_is_action_msgs_definition(types: RosTypes) -> None:

@@ -1,11 +1,15 @@
 """The ``ros2`` backend: run a tree against a ROS 2 robot over Cyclone DDS (SPEC §9).
 
 Action leaves (:mod:`~costbt_backends.ros2.leaves`) send ``costbt_interfaces/action/ExecuteTask``
-goals to the action server ``/costbt/execute_task``; the world (presence, poses, intentions) comes
-from the topics :mod:`~costbt_backends.ros2.world` reads, and before every root tick the backend
-writes it on the root blackboard (``robot_position``, ``human_present``, ``human_position``,
-``task_claims``, ``tasks_done``; a value nobody has published yet is left unset) and hands the
-same snapshot to the condition leaves.
+goals to the action server ``/costbt/execute_task``; the world (presence, poses, intentions: the
+workers' and the robot's own work) comes from the topics :mod:`~costbt_backends.ros2.world` reads,
+and before every root tick :class:`~costbt_backends.ros2.feed.WorldFeed` writes it on the root
+blackboard (``robot_position``, ``human_present``, ``human_position``, ``task_claims``,
+``tasks_done``; a value nobody has published yet is left unset), hands the same snapshot to the
+condition leaves, and reports the intentions heard as the trace's ``task`` events. A world input
+the cost model needs and has not got is waited for, up to ``input_timeout`` s, then the tick fails
+naming it. ``--scenario`` is applied as the sim applies it to the tree (its task positions, its
+``blackboard:`` entries, its worker's landmarks: :func:`~costbt_backends.ros2.feed.apply_scenario`).
 
 The clock is the wall clock; root ticks are paced to a period of wall seconds (a tick that runs
 long is followed at once by the next): ``extra["period"]``, else the ``--scenario`` file's
@@ -21,7 +25,7 @@ world only because discovery was still under way.
 ``answer_timeout`` (s, how long a goal may wait for the server to accept it: the "server
 unreachable" bound; also the longest wait for the server before the first tick), ``halt_bound`` (s,
 how long a halt waits for a cancel acknowledgement), ``discovery_grace`` and ``world_timeout`` (s,
-see :meth:`~costbt_backends.ros2.world.WorldState.settle`).
+see :meth:`~costbt_backends.ros2.world.WorldState.settle`), ``input_timeout`` (s, see above).
 """
 
 from __future__ import annotations
@@ -38,9 +42,11 @@ from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, halt_
 
 if TYPE_CHECKING:
     from costbt_backends.ros2.action_client import ActionClient
+    from costbt_backends.ros2.feed import WorldFeed
     from costbt_backends.ros2.leaves import Ros2Services
     from costbt_backends.ros2.node import Ros2Node
     from costbt_backends.ros2.world import WorldState
+    from costbt_backends.sim.scenario import Scenario
     from costbt_dsl import Factory, TreeNode
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
@@ -99,16 +105,18 @@ class Ros2Backend:
                 document cannot be built.
             KeyboardInterrupt: after halting the tree and canceling every goal.
         """
+        from costbt_backends.ros2.feed import apply_scenario
         from costbt_backends.ros2.goal_tracker import cancel_all
         from costbt_backends.ros2.leaves import SERVICE
 
         options = run_options(request)
+        loaded, scenario = apply_scenario(loaded, request)
         link = join(loaded, request, "costbt")
         try:
             link.settle(request)
-            services, world = link.services, link.world
             root_bb = Blackboard()
-            tree = _build(loaded, services, SERVICE, root_bb, observer, request.factory)
+            tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory)
+            feed = link.feed(tree, root_bb, loaded, scenario, request)
             clock = tree.clock
             period = options.period
             pause = threading.Event()
@@ -116,15 +124,13 @@ class Ros2Backend:
             def before_tick(k: int) -> None:
                 if k > 1:  # pace the ticks on the wall clock
                     pause.wait(max(0.0, (k - 1) * period - clock.now()))
-                snapshot = world.snapshot()
-                services.world = snapshot
-                _write_world(root_bb, snapshot)
+                feed.update()
 
             try:
                 return run(tree, options, observer, before_tick=before_tick)
             except KeyboardInterrupt:
                 halt_tree(tree, observer)
-                cancel_all(link.client, services.halt_bound)
+                cancel_all(link.client, link.services.halt_bound)
                 raise
         finally:
             link.node.close()
@@ -141,6 +147,15 @@ class Ros2Link:
     client: ActionClient
     world: WorldState
     services: Ros2Services
+
+    def feed(
+        self, tree: Any, root_bb: Blackboard, loaded: Loaded, scenario: Scenario | None, request: RunRequest
+    ) -> WorldFeed:
+        """The :class:`~costbt_backends.ros2.feed.WorldFeed` of this link for ``tree`` (``extra["input_timeout"]``)."""
+        from costbt_backends.ros2.feed import DEFAULT_INPUT_TIMEOUT, WorldFeed
+
+        timeout = float(request.extra.get("input_timeout", DEFAULT_INPUT_TIMEOUT))  # type: ignore[arg-type]
+        return WorldFeed(self.world, self.services, root_bb, tree, loaded, scenario, timeout)
 
     def settle(self, request: RunRequest) -> None:
         """Wait, boundedly, for the action server and the world topics' first samples (the module docstring)."""
@@ -236,15 +251,3 @@ def _build(
         observers=[observer] if observer is not None else [],
         services={key: services},
     )
-
-
-def _write_world(bb: Blackboard, snapshot: Any) -> None:
-    """The snapshot's known values on the root blackboard (fresh objects: earlier values stay intact)."""
-    if snapshot.robot_position is not None:
-        bb.set("robot_position", list(snapshot.robot_position))
-    if snapshot.human_present is not None:
-        bb.set("human_present", snapshot.human_present)
-    if snapshot.human_position is not None:
-        bb.set("human_position", list(snapshot.human_position))
-    bb.set("task_claims", dict(snapshot.task_claims))
-    bb.set("tasks_done", list(snapshot.tasks_done))

@@ -9,8 +9,11 @@
 It serves ``costbt_interfaces/action/ExecuteTask`` on ``/costbt/execute_task`` with the sim's
 :class:`~costbt_backends.sim.cell.Cell` (``action_type`` ``PickAndPlace``/``MoveTo``/``Pick``/``Place``
 → the cell's ``pick_and_place``/``move``/``pick``/``place`` on ``task_id``) and publishes what the
-cell shows: ``/costbt/human/present`` and the poses (sensor data QoS, every step), and the workers'
-claims, releases and finished tasks on ``/costbt/human/intention`` (reliable). A ``CLAIM`` another
+cell shows: ``/costbt/human/present`` and the poses (sensor data QoS, every step), and every task
+event of the cell, the workers' and the robot's own (``worker_id`` ``robot``), on
+``/costbt/human/intention`` (reliable, in the cell's order: ``claim`` → ``CLAIM``, ``start`` →
+``START``, ``abandon`` → ``RELEASE``, ``done`` → ``DONE``), so the tree's ``tasks_done`` and
+``task_claims`` include the robot's work and its trace gets the sim's ``task`` events. A ``CLAIM`` another
 node publishes there (``costbt serve``'s page, say) is handed to the cell's worker of that id at
 the next step, as a scripted claim would be (the process's own claims coming back are skipped;
 an unknown worker or task is a warning). The cell's clock
@@ -40,16 +43,16 @@ from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.action_common import stamp_now
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.node import Ros2Node, domain_id_from_env
-from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_POSE, HUMAN_PRESENT, ROBOT_POSE, Intention
+from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_POSE, HUMAN_PRESENT, PHASES, ROBOT_POSE, Intention
 from costbt_backends.sim.cell import CANCELLED, FAILED, RUNNING, SUCCEEDED, Cell, CellError
-from costbt_backends.sim.scenario import ROBOT_ID, Scenario
+from costbt_backends.sim.scenario import Scenario
 
 __all__ = ["KINDS", "RobotProcess", "main"]
 
 #: ExecuteTask ``action_type`` → the cell's action kind.
 KINDS: dict[str, str] = {"PickAndPlace": "pick_and_place", "MoveTo": "move", "Pick": "pick", "Place": "place"}
-#: The cell's task event phases → HumanIntention codes (for workers' events).
-_PHASES: dict[str, int] = {"claim": Intention.CLAIM, "abandon": Intention.RELEASE, "done": Intention.DONE}
+#: The cell's task event phases → HumanIntention codes.
+_PHASES: dict[str, int] = {phase: code for code, phase in PHASES.items()}
 
 
 @dataclass
@@ -195,7 +198,7 @@ class RobotProcess:
         self.publish()
 
     def publish(self) -> None:
-        """Publish presence, poses and the workers' new intentions."""
+        """Publish presence, poses and the cell's new task events (the workers' and the robot's)."""
         cell, types = self.cell, self.types
         self.present.publish(types.message("std_msgs/msg/Bool", data=bool(cell.human_present)))
         self.robot_pose.publish(self._pose(cell.robot_position))
@@ -205,7 +208,7 @@ class RobotProcess:
         events, self._events = self._events, []
         for task, agent, phase in events:
             code = _PHASES.get(phase)
-            if code is None or agent == ROBOT_ID:
+            if code is None:
                 continue
             if code == Intention.CLAIM:
                 with self._own_lock:

@@ -21,10 +21,11 @@ where the session's own world reader hears it exactly as it hears a claim from a
 (and where the robot hears it too). The next tick waits, boundedly, for a published claim to come
 back through the reader, so a claim from the page takes effect at the next tick as on the sim.
 
-The ros2 world says *what* the workers intend, not how a trace shows it, so the session writes the
-changes it sees between two ticks' snapshots as the sim's ``task`` events: a new holder of a task
-is ``phase: claim`` (``agent``: the worker), a claim withdrawn is ``abandon``, a task reported
-finished is ``done`` (``agent``: its last holder, or ``human`` when nobody was seen holding it).
+The trace's ``task`` events are the intentions the world reader heard, in their order (the
+workers' and the robot's own: :class:`~costbt_backends.ros2.feed.WorldFeed`, as in ``costbt run``);
+``--scenario`` is applied as there (:func:`~costbt_backends.ros2.feed.apply_scenario`).
+:func:`intention_events` derives events from two snapshots instead, for a world whose reader lost
+its log.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from costbt_backends.ros2 import qos as ros_qos
-from costbt_backends.ros2.backend import Ros2Link, _build, _write_world, join
+from costbt_backends.ros2.backend import Ros2Link, _build, join
 from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_INTENTION_TYPE, Intention, WorldSnapshot
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.node import NodeRuntimeError
@@ -42,6 +43,7 @@ from costbt_dsl.runtime.runner import RunObserver, halt_tree, root_tick, stop_af
 from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS
 
 if TYPE_CHECKING:
+    from costbt_backends.ros2.feed import WorldFeed
     from costbt_backends.ros2.node import Publisher
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
@@ -87,6 +89,7 @@ class Ros2Session:
         root_bb: the tree's root blackboard.
         observer: the run observer (a trace writer), or None.
         tick_mode: ``once`` or ``exactly-once``.
+        feed: what runs before each tick (the world on the blackboard, its task events).
     """
 
     def __init__(
@@ -96,6 +99,7 @@ class Ros2Session:
         tree: Any,
         root_bb: Blackboard,
         observer: RunObserver | None,
+        feed: WorldFeed,
         tick_mode: str = "once",
     ) -> None:
         self.node = link.node
@@ -112,10 +116,10 @@ class Ros2Session:
         self.intentions = intentions
         self._lock = threading.Lock()
         self._awaiting: list[tuple[str, str]] = []  # (task, worker) published, not yet heard back
-        self._seen = WorldSnapshot()
         self._closed = False
         if observer is not None:
             tree.ctx.events = observer.on_event
+        self.feed = feed
 
     @classmethod
     def open(cls, loaded: Loaded, request: RunRequest, observer: RunObserver | None = None) -> Ros2Session:
@@ -129,8 +133,10 @@ class Ros2Session:
             DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), or the interfaces or the
                 document cannot be built.
         """
+        from costbt_backends.ros2.feed import apply_scenario
         from costbt_backends.ros2.leaves import SERVICE
 
+        loaded, scenario = apply_scenario(loaded, request)
         link = join(loaded, request, "costbt_serve")
         try:
             # made before the waits, so the robot has discovered it by the first claim
@@ -138,7 +144,8 @@ class Ros2Session:
             link.settle(request)
             root_bb = Blackboard()
             tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory)
-            return cls(link, intentions, tree, root_bb, observer, request.options.tick_mode)
+            feed = link.feed(tree, root_bb, loaded, scenario, request)
+            return cls(link, intentions, tree, root_bb, observer, feed, request.options.tick_mode)
         except BaseException:
             link.node.close()
             raise
@@ -178,15 +185,9 @@ class Ros2Session:
         return self.status
 
     def _world_now(self, _k: int = 0) -> None:
-        """Take the world (after the claims published so far came back), report its changes, write it."""
+        """Take the world (after the claims published so far came back), report its events, write it."""
         self._await_claims()
-        snapshot = self.world.snapshot()
-        if self.observer is not None:
-            for fields in intention_events(self._seen, snapshot):
-                self.observer.on_event("task", **fields)
-        self._seen = snapshot
-        self.services.world = snapshot
-        _write_world(self.root_bb, snapshot)
+        self.feed.update()
 
     def _await_claims(self) -> None:
         """Wait up to :data:`CLAIM_ECHO_BOUND` s for the claims published since the last tick to be heard."""

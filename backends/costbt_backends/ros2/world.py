@@ -12,6 +12,12 @@ topic                              type                                QoS
                                    HumanIntention``                    claim would mislead the plan
 =================================  ==================================  ===============================
 
+Intentions are the workers' and the robot's own work alike (``worker_id`` ``robot``: the robot
+process reports its claims, starts, releases and finished tasks there too), so ``task_claims`` and
+``tasks_done`` cover everyone's work. Every accepted intention is also kept, in arrival order, as a
+``task`` event (``claim``, ``start``, ``abandon`` for a release, ``done``) for the trace:
+:meth:`WorldState.take` hands them over with the snapshot they led to.
+
 A best-effort reader matches reliable and best-effort publishers alike; the intention reader needs a
 reliable publisher, as a lost claim must not go unnoticed. Samples that do not decode, intentions
 with an unknown code or task, and publishers of another type on these topics (reported by DDS as an
@@ -33,7 +39,9 @@ __all__ = [
     "HUMAN_POSE",
     "HUMAN_PRESENT",
     "ROBOT_POSE",
+    "PHASES",
     "Intention",
+    "TaskEvent",
     "WorldSnapshot",
     "WorldState",
 ]
@@ -54,6 +62,16 @@ class Intention:
     CLAIM = 1
     RELEASE = 2
     DONE = 3
+    START = 4
+
+
+#: HumanIntention code → the ``phase`` of the trace's ``task`` event (SPEC §7), as the sim names it.
+PHASES: dict[int, str] = {
+    Intention.CLAIM: "claim",
+    Intention.RELEASE: "abandon",
+    Intention.DONE: "done",
+    Intention.START: "start",
+}
 
 
 @dataclass(frozen=True)
@@ -65,6 +83,19 @@ class WorldSnapshot:
     robot_position: tuple[float, float, float] | None = None
     task_claims: dict[str, str] = field(default_factory=dict)
     tasks_done: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class TaskEvent:
+    """One accepted intention as the trace's ``task`` event: ``task``, ``agent``, ``phase``."""
+
+    task: str
+    agent: str
+    phase: str
+
+    def fields(self) -> dict[str, str]:
+        """The event's fields (``task``, ``agent``, ``phase``)."""
+        return {"task": self.task, "agent": self.agent, "phase": self.phase}
 
 
 class WorldState:
@@ -86,6 +117,7 @@ class WorldState:
         self._robot: tuple[float, float, float] | None = None
         self._claims: dict[str, str] = {}
         self._done: list[str] = []
+        self._events: list[TaskEvent] = []
         self._changed = threading.Condition(self._lock)
         self._version = 0
         self.subscriptions = [
@@ -106,6 +138,12 @@ class WorldState:
         """A copy of the current world state."""
         with self._lock:
             return WorldSnapshot(self._present, self._human, self._robot, dict(self._claims), tuple(self._done))
+
+    def take(self) -> tuple[WorldSnapshot, list[TaskEvent]]:
+        """The current world and the task events heard since the last :meth:`take` (which led to it)."""
+        with self._lock:
+            events, self._events = self._events, []
+            return WorldSnapshot(self._present, self._human, self._robot, dict(self._claims), tuple(self._done)), events
 
     def settle(self, grace: float, timeout: float) -> None:
         """Give the world topics a chance before the first tick.
@@ -171,9 +209,10 @@ class WorldState:
                 self._claims.pop(task, None)
                 if task not in self._done:
                     self._done.append(task)
-            else:
+            elif code != Intention.START:
                 self.node.warn(f"{HUMAN_INTENTION}: ignored unknown intention code {code} for {task!r}")
                 return
+            self._events.append(TaskEvent(task, worker, PHASES[code]))
             self._bump()
 
     def _on_inconsistent(self, name: str) -> None:
