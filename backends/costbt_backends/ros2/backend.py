@@ -133,6 +133,7 @@ class Ros2Backend:
                 cancel_all(link.client, link.services.halt_bound)
                 raise
         finally:
+            link.services.failures.summary()
             link.node.close()
 
 

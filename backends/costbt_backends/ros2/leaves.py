@@ -13,14 +13,19 @@
 An action sends one ``costbt_interfaces/action/ExecuteTask`` goal when first ticked (``action_type``
 is the leaf's type, ``parameters`` every port that is set, as text) and is RUNNING until the
 result (see :class:`~costbt_backends.ros2.goal_tracker.GoalTracker` for the FAILURE reasons, which
-are reported as ``goal`` run events). Halting it cancels the goal and waits, up to the backend's
-bound, for the acknowledgement. Conditions read the world snapshot the backend takes before every
-root tick, so every leaf of one tick sees the same world. Every leaf finds the backend's
-:class:`Ros2Services` in ``ctx.services["ros2"]``.
+are reported as ``goal`` run events, and on the terminal by :class:`GoalFailures`: the first
+failure of each reason at once, the count of each at the end of the run). Halting it cancels the
+goal and waits, up to the backend's bound, for the acknowledgement. Conditions read the world
+snapshot the backend takes before every root tick, so every leaf of one tick sees the same world.
+Every leaf finds the backend's :class:`Ros2Services` in ``ctx.services["ros2"]``.
 """
 
 from __future__ import annotations
 
+import sys
+import threading
+from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -31,7 +36,7 @@ from costbt_dsl import ConditionNode, InputPort, StatefulActionNode, TreeNode
 from costbt_dsl.compile.build import leaf_service, required_port
 from costbt_dsl.runtime import status as st
 
-__all__ = ["LEAVES", "NODE_TYPES", "SERVICE", "Ros2Services"]
+__all__ = ["LEAVES", "NODE_TYPES", "SERVICE", "GoalFailures", "Ros2Services"]
 
 #: The key of the backend's services in ``TreeContext.services``.
 SERVICE = "ros2"
@@ -39,14 +44,52 @@ SERVICE = "ros2"
 ROBOT_ID = "robot"
 
 
+def _stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
+class GoalFailures:
+    """Says on the terminal why goals fail: once per reason when it first happens, with the counts at the end.
+
+    A tree that retries a failing goal (``KeepRunningUntilSuccess`` against a robot that is gone)
+    fails it every few seconds; each failure is a ``goal`` trace event, but the terminal gets one
+    line per reason (``ros2: a goal failed: <reason> ...``) and, from :meth:`summary`, one line per
+    reason with how often it happened.
+
+    Args:
+        say: where a line goes (default: standard error).
+    """
+
+    def __init__(self, say: Callable[[str], None] = _stderr) -> None:
+        self.say = say
+        self.counts: Counter[str] = Counter()
+        self._lock = threading.Lock()
+
+    def record(self, reason: str) -> None:
+        """Count a failure; the first of its reason is said at once."""
+        with self._lock:
+            self.counts[reason] += 1
+            first = self.counts[reason] == 1
+        if first:
+            self.say(f"ros2: a goal failed: {reason} (further failures for this reason are counted)")
+
+    def summary(self) -> None:
+        """One line per reason with its count (nothing when no goal failed); the counts start again."""
+        with self._lock:
+            counts, self.counts = self.counts, Counter()
+        for reason, n in counts.items():
+            self.say(f"ros2: {n} goal(s) failed: {reason}")
+
+
 @dataclass
 class Ros2Services:
-    """What the leaves share: the action client, the timeouts, and the world as of this tick."""
+    """What the leaves share: the action client, the timeouts, the world as of this tick, the failure log."""
 
     client: ActionClient
     answer_timeout: float
     halt_bound: float
     world: WorldSnapshot = field(default_factory=WorldSnapshot)
+    failures: GoalFailures = field(default_factory=GoalFailures)
 
 
 def _services(node: TreeNode) -> Ros2Services:
@@ -104,6 +147,7 @@ class ExecuteTaskNode(StatefulActionNode):
     def _report(self, verdict: Verdict) -> int:
         if verdict.status == st.FAILURE:
             self._event("failed", verdict.reason)
+            self.services.failures.record(verdict.reason)
         return verdict.status
 
     def _event(self, what: str, reason: str) -> None:

@@ -224,7 +224,8 @@ class Ros2Session:
         return cancel_all(self.client, self.services.halt_bound)
 
     def close(self) -> None:
-        """Leave the DDS domain (idempotent)."""
+        """Say how many goals failed, per reason (``GoalFailures.summary``); leave the DDS domain (idempotent)."""
         if not self._closed:
             self._closed = True
+            self.services.failures.summary()
             self.node.close()
