@@ -83,6 +83,8 @@ class ActionServer:
         execute: runs a goal on its own thread (see the module docstring).
         accept: whether to accept a goal request (default: all).
         accept_cancel: whether to accept a cancel request for a goal (default: all).
+        lease: the liveliness lease (s) offered on every writer (replies, status, feedback), so a
+            client sees this process gone within it (default ``qos.SERVER_LEASE``; None: infinite).
     """
 
     def __init__(
@@ -93,6 +95,7 @@ class ActionServer:
         execute: Callable[[ServerGoalHandle], None],
         accept: Callable[[Any], bool] | None = None,
         accept_cancel: Callable[[ServerGoalHandle], bool] | None = None,
+        lease: float | None = ros_qos.SERVER_LEASE,
     ) -> None:
         """Create the three services and two topics."""
         self.node = node
@@ -105,11 +108,17 @@ class ActionServer:
         self._status_lock = threading.Lock()  # snapshot and write together: the last write is the newest
         self._goals: OrderedDict[bytes, ServerGoalHandle] = OrderedDict()
         self._threads: list[threading.Thread] = []
-        self._feedback = node.publisher(self.names.feedback, action.feedback_message, ros_qos.DEFAULT)
-        self._status = node.publisher(self.names.status, GOAL_STATUS_ARRAY, ros_qos.ACTION_STATUS)
-        node.service(self.names.send_goal, action.send_goal_request, action.send_goal_response, self._on_send_goal)
-        node.service(self.names.get_result, action.get_result_request, action.get_result_response, self._on_get_result)
-        node.service(self.names.cancel_goal, CANCEL_GOAL_REQUEST, CANCEL_GOAL_RESPONSE, self._on_cancel)
+        topics, services, status = ros_qos.DEFAULT, ros_qos.SERVICES, ros_qos.ACTION_STATUS
+        if lease is not None:
+            topics, services, status = topics.with_lease(lease), services.with_lease(lease), status.with_lease(lease)
+        self._feedback = node.publisher(self.names.feedback, action.feedback_message, topics)
+        self._status = node.publisher(self.names.status, GOAL_STATUS_ARRAY, status)
+        names = self.names
+        node.service(names.send_goal, action.send_goal_request, action.send_goal_response, self._on_send_goal, services)
+        node.service(
+            names.get_result, action.get_result_request, action.get_result_response, self._on_get_result, services
+        )
+        node.service(names.cancel_goal, CANCEL_GOAL_REQUEST, CANCEL_GOAL_RESPONSE, self._on_cancel, services)
 
     # --- services (on Cyclone's listener thread: quick, no waiting)
 

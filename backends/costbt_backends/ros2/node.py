@@ -241,12 +241,14 @@ class Subscription:
         return len(self._reader.get_matched_publications())
 
 
-def _service_writer(node: Ros2Node, topic: str, ros_type: str, user_data: str) -> DataWriter[Any]:
-    """A writer of a service's request or reply topic: service QoS, the endpoint's USER_DATA, owned by ``node``."""
+def _service_writer(
+    node: Ros2Node, topic: str, ros_type: str, user_data: str, profile: ros_qos.Profile = ros_qos.SERVICES
+) -> DataWriter[Any]:
+    """A writer of a service's request or reply topic: ``profile``, the endpoint's USER_DATA, owned by ``node``."""
     writer: DataWriter[Any] = DataWriter(
         node.participant,
         node.topic(topic, ros_type, ros_qos.SERVICES, request_header=True),
-        qos=ros_qos.SERVICES.to_dds(user_data),
+        qos=profile.to_dds(user_data),
     )
     node.own(writer)
     return writer
@@ -292,8 +294,18 @@ class ServiceClient:
         self._reader = _service_reader(node, reply_topic, response_type, user_data, self._on_reply)
 
     def is_ready(self) -> bool:
-        """Whether a service is matched on both the request and the reply topic."""
-        return bool(self._writer.get_matched_subscriptions()) and bool(self._reader.get_matched_publications())
+        """Whether a service is matched on both the request and the reply topic, and its reply writer is alive.
+
+        A server that offers a liveliness lease (costbt's action server: ``qos.SERVER_LEASE``) stops
+        being alive within that lease when its process dies; matching ends only with the
+        participant's lease.
+        """
+        reader = self._reader
+        return (
+            bool(self._writer.get_matched_subscriptions())
+            and bool(reader.get_matched_publications())
+            and reader.get_liveliness_changed_status().alive_count > 0
+        )
 
     def wait_for_service(self, timeout: float, stop: threading.Event | None = None) -> bool:
         """Wait up to ``timeout`` seconds for :meth:`is_ready` (polling every 10 ms); its final value."""
@@ -366,8 +378,9 @@ class ServiceServer:
         request_type: str,
         response_type: str,
         handler: Callable[[Any, Reply], None],
+        profile: ros_qos.Profile = ros_qos.SERVICES,
     ) -> None:
-        """Create the request reader and reply writer (use :meth:`Ros2Node.service`)."""
+        """Create the request reader and the reply writer (with ``profile``; use :meth:`Ros2Node.service`)."""
         self.name = name
         self.request_type = request_type
         self.response_type = response_type
@@ -381,7 +394,7 @@ class ServiceServer:
         request_topic, reply_topic = service_topics(name)
         user_data = f"serviceid={node.next_endpoint_id()};"
         self._sample_type = node.wire.topic_type(response_type, request_header=True)
-        self._writer = _service_writer(node, reply_topic, response_type, user_data)
+        self._writer = _service_writer(node, reply_topic, response_type, user_data, profile)
         self._reader = _service_reader(node, request_topic, request_type, user_data, self._on_request)
 
     def _on_request(self, reader: DataReader[RawSample] | None) -> None:
@@ -551,10 +564,15 @@ class Ros2Node:
         return ServiceClient(self, name, request_type, response_type)
 
     def service(
-        self, name: str, request_type: str, response_type: str, handler: Callable[[Any, Reply], None]
+        self,
+        name: str,
+        request_type: str,
+        response_type: str,
+        handler: Callable[[Any, Reply], None],
+        profile: ros_qos.Profile = ros_qos.SERVICES,
     ) -> ServiceServer:
         """A server of service ``name``: ``handler(request, reply)``, see :class:`ServiceServer`."""
-        return ServiceServer(self, name, request_type, response_type, handler)
+        return ServiceServer(self, name, request_type, response_type, handler, profile)
 
     def close(self) -> None:
         """Delete every reader and writer, then the participant (idempotent)."""

@@ -2,15 +2,17 @@
 
 rmw_cyclonedds (``create_readwrite_qos``) turns a ROS profile into: history (keep-last *depth*),
 reliability (reliable with an infinite blocking time, or best-effort), durability (volatile, or
-transient-local with a durability service keeping the same history), automatic liveliness, and no
-auto-dispose of unregistered instances. It also restricts the data representation to XCDR1 (its
-sertype allows only ``DDS_DATA_REPRESENTATION_FLAG_XCDR1``); a writer offering XCDR2 would not match
-a ROS 2 reader.
+transient-local with a durability service keeping the same history), automatic liveliness with an
+infinite lease, and no auto-dispose of unregistered instances. It also restricts the data
+representation to XCDR1 (its sertype allows only ``DDS_DATA_REPRESENTATION_FLAG_XCDR1``); a writer
+offering XCDR2 would not match a ROS 2 reader. One departure: costbt's action server offers a
+finite liveliness lease (:data:`SERVER_LEASE`) on its writers, so that its clients see it die
+sooner; a reader requesting the infinite lease matches a writer offering any lease.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
 from cyclonedds.qos import Policy, Qos
@@ -19,6 +21,7 @@ __all__ = [
     "ACTION_STATUS",
     "DEFAULT",
     "SENSOR_DATA",
+    "SERVER_LEASE",
     "SERVICES",
     "Durability",
     "Profile",
@@ -28,6 +31,12 @@ __all__ = [
 #: Cyclone's "infinite" duration (``DDS_INFINITY``) and "unlimited" length.
 _INFINITY = 0x7FFF_FFFF_FFFF_FFFF
 _UNLIMITED = -1
+#: Seconds: the liveliness lease costbt's action server offers on every writer (replies, status,
+#: feedback). Cyclone asserts it for the process on its own; when the process dies, a client's
+#: readers see the writers lose liveliness within this time, where matching only ends with the
+#: participant's lease (Cyclone's default: 10 s). Readers keep requesting an infinite lease, so they
+#: match any server (an rclcpp server offers an infinite lease: its loss is seen after the 10 s).
+SERVER_LEASE = 2.0
 
 
 class Reliability(str, Enum):
@@ -46,17 +55,27 @@ class Durability(str, Enum):
 
 @dataclass(frozen=True)
 class Profile:
-    """A ROS 2 QoS profile (the policies costbt uses; deadline, lifespan and lease are ROS's defaults)."""
+    """A ROS 2 QoS profile (the policies costbt uses; deadline and lifespan are ROS's defaults).
+
+    ``lease`` is the liveliness lease in seconds (automatic liveliness; None: infinite, ROS's default).
+    """
 
     depth: int
     reliability: Reliability = Reliability.RELIABLE
     durability: Durability = Durability.VOLATILE
+    lease: float | None = None
+
+    def with_lease(self, seconds: float) -> Profile:
+        """This profile with a liveliness lease of ``seconds``."""
+        return replace(self, lease=seconds)
 
     def to_dds(self, user_data: str = "") -> Qos:
         """The Cyclone DDS QoS rmw_cyclonedds would use for this profile, with ``user_data`` attached."""
         policies: list[object] = [
             Policy.History.KeepLast(self.depth),
-            Policy.Liveliness.Automatic(lease_duration=_INFINITY),
+            Policy.Liveliness.Automatic(
+                lease_duration=_INFINITY if self.lease is None else round(self.lease * 1_000_000_000)
+            ),
             Policy.WriterDataLifecycle(autodispose=False),
             Policy.DataRepresentation(use_cdrv0_representation=True),
         ]
