@@ -13,9 +13,13 @@ naming it. ``--scenario`` is applied as the sim applies it to the tree (its task
 
 The clock is the wall clock; root ticks are paced to a period of wall seconds (a tick that runs
 long is followed at once by the next): ``extra["period"]``, else the ``--scenario`` file's
-``period``, else ``options.period`` (:func:`run_options`). Ctrl-C (``KeyboardInterrupt``) halts the
-tree, which cancels each running goal and waits for its acknowledgement, then cancels whatever the
-client still has running, closes the DDS participant, and re-raises so the CLI exits.
+``period``, else ``options.period`` (:func:`run_options`). Halting the tree (the run loop's halt on
+a signal, or ``KeyboardInterrupt`` here) halts each running action leaf, which cancels its goal
+and waits up to ``halt_bound`` s for the robot's answer; however the run ends, whatever goal the
+client still has running is canceled the same way, the DDS participant is closed, and a
+``KeyboardInterrupt`` is re-raised so the CLI exits. A ``KeyboardInterrupt`` during the start-up
+waits (for the server, the first samples) closes the participant and propagates as it is: nothing
+is printed.
 
 Before the first tick the backend waits (boundedly) for the action server and for the world
 topics that have publishers to deliver their first samples, so the first tick does not see an empty
@@ -51,7 +55,7 @@ if TYPE_CHECKING:
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
 
-__all__ = ["CODES", "DEFAULT_ACTION", "Ros2Backend", "Ros2Link", "join", "run_options"]
+__all__ = ["CODES", "DEFAULT_ACTION", "Ros2Backend", "Ros2Link", "join", "run_options", "stop_goals"]
 
 CODES: dict[str, str] = {
     "ROS101": "ROS_DOMAIN_ID is not an integer in 0..232",
@@ -112,6 +116,7 @@ class Ros2Backend:
         options = run_options(request)
         loaded, scenario = apply_scenario(loaded, request)
         link = join(loaded, request, "costbt")
+        tree: Any = None
         try:
             link.settle(request)
             root_bb = Blackboard()
@@ -130,9 +135,10 @@ class Ros2Backend:
                 return run(tree, options, observer, before_tick=before_tick)
             except KeyboardInterrupt:
                 halt_tree(tree, observer)
-                cancel_all(link.client, link.services.halt_bound)
                 raise
-        finally:
+        finally:  # however the run ended (ticks used up, halted, interrupted, failed): stop the robot
+            stop_goals(tree, link.services.halt_bound)
+            cancel_all(link.client, link.services.halt_bound)
             link.services.failures.summary()
             link.node.close()
 
@@ -203,6 +209,20 @@ def join(loaded: Loaded, request: RunRequest, node_name: str) -> Ros2Link:
         node.close()
         raise
     return Ros2Link(node, client, world, services)
+
+
+def stop_goals(tree: Any, bound: float) -> None:
+    """Cancel the goal of every action leaf of ``tree`` (None: no tree) that may still run, each within ``bound`` s.
+
+    Unlike a halt it reports nothing: it is what ends a run whose root was still RUNNING (the ticks
+    ran out) without leaving the robot working; a goal not yet answered is waited for, then canceled.
+    """
+    from costbt_backends.ros2.leaves import ExecuteTaskNode
+
+    for node in getattr(tree, "nodes", ()):
+        tracker = getattr(node, "tracker", None) if isinstance(node, ExecuteTaskNode) else None
+        if tracker is not None:
+            tracker.halt(bound)
 
 
 def run_options(request: RunRequest) -> RunOptions:

@@ -125,9 +125,11 @@ class GoalTracker:
 
 
 def cancel_all(client: ActionClient, bound: float) -> list[bytes]:
-    """Cancel every running goal of ``client`` (Ctrl-C) and wait up to ``bound`` s in all.
+    """Cancel every running goal of ``client`` (Ctrl-C, the end of a run) and wait up to ``bound`` s in all.
 
-    Returns the ids of the goals that neither acknowledged the cancel nor ended in time.
+    A goal whose cancel is refused (it ended meanwhile: its result is on the way) is waited for
+    until the same deadline. Returns the ids of the goals that neither acknowledged the cancel nor
+    ended in time.
     """
     pending = [(h, h.cancel_async()) for h in client.goals()]
     deadline = time.monotonic() + bound
@@ -137,6 +139,9 @@ def cancel_all(client: ActionClient, bound: float) -> list[bytes]:
             acknowledged = future.result(timeout=max(0.0, deadline - time.monotonic()))
         except FutureTimeoutError:
             acknowledged = False
-        if not acknowledged and not handle.result.done():
-            missed.append(handle.goal_id)
+        if not acknowledged:
+            try:
+                handle.result.result(timeout=max(0.0, deadline - time.monotonic()))
+            except FutureTimeoutError:
+                missed.append(handle.goal_id)
     return missed

@@ -281,7 +281,14 @@ def build_cell(tree: str, scenario: Scenario, seed: int) -> Cell:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """The robot process's command line (see the module docstring); exit 1 with located errors."""
+    """The robot process's command line (the module docstring); exit 1 with located errors, 130 on an early Ctrl-C."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # before the stepping loop runs (which stops on it itself): no traceback
+        return 130
+
+
+def _main(argv: list[str] | None) -> int:
     from costbt_backends.sim.scenario import load_scenario
     from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error, render_concise
 
