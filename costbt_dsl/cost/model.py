@@ -275,6 +275,7 @@ class _Need:
     value: float
 
     def reason(self) -> str:
+        """What the costs lack, for a run-time error."""
         return (
             f"term {self.term} ({self.weight} = {self.value:g}) needs blackboard entry '{self.key}', which is not set"
         )
