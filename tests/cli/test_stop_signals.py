@@ -124,7 +124,7 @@ def test_a_signal_halts_the_tree_and_ends_the_trace(tmp_path: Path, backend: str
     proc.send_signal(sig)
     events = _assert_clean_stop(proc, trace, sig)
     halted = {e["node"] for e in events if e["event"] == "halt"}
-    assert {"Sleep", "KeepRunningUntilFailure"} <= halted
+    assert "KeepRunningUntilFailure" in halted  # (its Sleep too, unless it had just finished one)
 
 
 def test_a_users_running_node_is_halted_before_the_process_exits(tmp_path: Path) -> None:

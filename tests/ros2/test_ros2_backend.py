@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import subprocess
 import sys
 import threading
@@ -228,8 +229,8 @@ def test_ctrl_c_halts_the_tree_and_leaves_no_goal_running(
     robot = Robot(make_node("robot"), types)
     worker(present=True)
     events = Events(interrupt_when=lambda: bool(robot.running()))
-    with pytest.raises(KeyboardInterrupt):
-        Ros2Backend().run(_loaded(tmp_path), _request(), events)
+    outcome = Ros2Backend().run(_loaded(tmp_path), _request(), events)
+    assert outcome.interrupted == signal.SIGINT  # the run loop halted the tree; the command exits 130
     assert robot.server.join(WAIT)
     assert robot.running() == []
     assert [h.status.name for h in robot.server.goals()][-1] == "CANCELED"

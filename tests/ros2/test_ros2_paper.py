@@ -112,7 +112,11 @@ def test_ros2_gives_the_sims_task_events_and_plans(tree: str, scenario: str, dom
     sim_tasks, sim_plans, sim_board, _ = _trace(sim_text)
     ros_tasks, ros_plans, ros_board, _ = _trace(ros_text)
     assert [p for p in sim_tasks if p[2] == "done"], "the sim finished no task"
-    assert ros_tasks == sim_tasks
+    # The same events, and each agent's in the same order; between agents, two events of one moment
+    # may reach the tree a tick apart over DDS (the robot process runs on the wall clock).
+    assert sorted(ros_tasks) == sorted(sim_tasks)
+    for agent in {a for _t, a, _p in sim_tasks}:
+        assert [e for e in ros_tasks if e[1] == agent] == [e for e in sim_tasks if e[1] == agent], agent
     assert ros_plans == sim_plans
     assert ros_board == sim_board
 

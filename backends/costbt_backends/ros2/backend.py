@@ -13,13 +13,13 @@ naming it. ``--scenario`` is applied as the sim applies it to the tree (its task
 
 The clock is the wall clock; root ticks are paced to a period of wall seconds (a tick that runs
 long is followed at once by the next): ``extra["period"]``, else the ``--scenario`` file's
-``period``, else ``options.period`` (:func:`run_options`). Halting the tree (the run loop's halt on
-a signal, or ``KeyboardInterrupt`` here) halts each running action leaf, which cancels its goal
-and waits up to ``halt_bound`` s for the robot's answer; however the run ends, whatever goal the
-client still has running is canceled the same way, the DDS participant is closed, and a
-``KeyboardInterrupt`` is re-raised so the CLI exits. A ``KeyboardInterrupt`` during the start-up
-waits (for the server, the first samples) closes the participant and propagates as it is: nothing
-is printed.
+``period``, else ``options.period`` (:func:`run_options`). Halting the tree (the run loop halts it
+on Ctrl-C or SIGTERM, and when the run ends with it still RUNNING) halts each running action leaf,
+which cancels its goal and waits up to ``halt_bound`` s for the robot's answer; however the run
+ends, whatever goal the client still has running is canceled the same way and the DDS participant
+is closed, with further signals held back meanwhile. A signal during the start-up waits (for the
+server, the first samples) closes the participant and propagates as ``KeyboardInterrupt``; the
+command says so in one line and exits 130 or 143.
 
 Before the first tick the backend waits (boundedly) for the action server and for the world
 topics that have publishers to deliver their first samples, so the first tick does not see an empty
@@ -42,7 +42,8 @@ from typing import TYPE_CHECKING, Any
 
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import WallClock
-from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, halt_tree, run
+from costbt_dsl.runtime.interrupt import holding_signals
+from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, run
 
 if TYPE_CHECKING:
     from costbt_backends.ros2.action_client import ActionClient
@@ -107,7 +108,9 @@ class Ros2Backend:
         Raises:
             DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), or the interface files or the
                 document cannot be built.
-            KeyboardInterrupt: after halting the tree and canceling every goal.
+            KeyboardInterrupt: Ctrl-C or SIGTERM before the tree runs (the wait for the robot), after
+                leaving DDS. Once the tree runs, a signal halts it and the outcome says so
+                (``interrupted``; :func:`costbt_dsl.runtime.runner.run`).
         """
         from costbt_backends.ros2.feed import apply_scenario
         from costbt_backends.ros2.goal_tracker import cancel_all
@@ -131,16 +134,13 @@ class Ros2Backend:
                     pause.wait(max(0.0, (k - 1) * period - clock.now()))
                 feed.update()
 
-            try:
-                return run(tree, options, observer, before_tick=before_tick)
-            except KeyboardInterrupt:
-                halt_tree(tree, observer)
-                raise
+            return run(tree, options, observer, before_tick=before_tick)
         finally:  # however the run ended (ticks used up, halted, interrupted, failed): stop the robot
-            stop_goals(tree, link.services.halt_bound)
-            cancel_all(link.client, link.services.halt_bound)
-            link.services.failures.summary()
-            link.node.close()
+            with holding_signals():  # a second Ctrl-C must not leave a goal running
+                stop_goals(tree, link.services.halt_bound)
+                cancel_all(link.client, link.services.halt_bound)
+                link.services.failures.summary()
+                link.node.close()
 
 
 @dataclass
