@@ -74,6 +74,7 @@ CODES: dict[str, str] = {
     "SUB306": "a mandatory port of the SubTree's model is not remapped",
     "SUB307": "two SubTree calls in one tree with the same name (duplicate path)",
     "SUB308": "<SubTree ID> names a node type",
+    "SUB309": "a tree expands to more than 100,000 node instances through its SubTree calls",
     # --- scripts
     "SCR401": "script syntax error",
     "SCR402": "Script, ScriptCondition or Precondition without its script",

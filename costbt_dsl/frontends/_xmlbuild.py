@@ -105,6 +105,26 @@ def _is_blank(text: str | None) -> bool:
     return not text or text.isspace()
 
 
+#: Up to this many attributes, an element's values are read with ``el.attrib``; beyond, with one XPath query.
+_FEW_ATTRIBUTES = 32
+
+
+def _attribute_values(el: etree._Element, count: int) -> dict[str, str]:
+    """The element's attributes as ``{lxml key: value}`` in document order, in time linear in their number.
+
+    ``count`` is how many the element has (or is expected to have). lxml reads each attribute value by
+    looking its name up in the element's attribute list, so ``el.attrib.items()`` (and a ``get`` per
+    attribute) is quadratic in the attribute count: an element with 200,000 attributes took minutes.
+    The XPath ``@*`` returns the attribute nodes with their values in one pass; for the usual few
+    attributes ``el.attrib`` is quicker.
+    """
+    if count <= _FEW_ATTRIBUTES:
+        return {str(k): str(v) for k, v in el.attrib.items()}
+    found = el.xpath("@*")
+    assert isinstance(found, list)
+    return {str(a.attrname): str(a) for a in found}  # type: ignore[union-attr]
+
+
 def _is_bb_pointer(value: str) -> bool:
     t = value.strip(" ")
     return len(t) >= 3 and t[0] == "{" and t[-1] == "}"
@@ -229,7 +249,8 @@ class DocumentBuilder:
         if not raw_attributes:  # nothing written in the start tag, so lxml has no attribute either
             return []
         out: list[Attribute] = []
-        attrib = el.attrib
+        count = len(raw_attributes)
+        attrib: etree._Attrib | dict[str, str] = el.attrib if count <= _FEW_ATTRIBUTES else _attribute_values(el, count)
         for ra in raw_attributes:
             name = ra.name
             if name == "xmlns" or name.startswith("xmlns:"):
@@ -248,7 +269,7 @@ class DocumentBuilder:
         reverse = {ns: prefix for prefix, ns in el.nsmap.items() if prefix}
         reverse[_XML_NS] = "xml"
         out: list[Attribute] = []
-        for key, value in el.attrib.items():
+        for key, value in _attribute_values(el, len(el.attrib)).items():
             q = etree.QName(key)
             name = f"{reverse.get(q.namespace, 'ns')}:{q.localname}" if q.namespace else q.localname
             out.append(Attribute(name, str(value), span))

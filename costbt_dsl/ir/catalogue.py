@@ -96,13 +96,17 @@ class NodeSpec:
     v4_only: bool = False
     free_ports: bool = False
     metadata: tuple[tuple[str, str], ...] = field(default=())
+    _by_name: dict[str, PortSpec] = field(init=False, repr=False, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        by_name: dict[str, PortSpec] = {}
+        for p in self.ports:  # the first port of a name wins, as a scan in declaration order would find it
+            by_name.setdefault(p.name, p)
+        object.__setattr__(self, "_by_name", by_name)
 
     def port(self, name: str) -> PortSpec | None:
-        """The port named ``name``, if the type has one."""
-        for p in self.ports:
-            if p.name == name:
-                return p
-        return None
+        """The port named ``name``, if the type has one (a dict built once, so a node with many ports is linear)."""
+        return self._by_name.get(name)
 
 
 _STATUS_DOC = "Status to return if queue is empty: SUCCESS, FAILURE, SKIPPED"

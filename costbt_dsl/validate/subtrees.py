@@ -9,7 +9,11 @@
 * ``_autoremap`` must be a bool (SUB305);
 * a port of the tree's ``<TreeNodesModel><SubTree>`` model that has no default must be remapped unless
   ``_autoremap`` is on (SUB306, as BT.CPP);
-* two SubTree calls with the same ``name`` in one tree give the same instance path (SUB307, as BT.CPP).
+* two SubTree calls with the same ``name`` in one tree give the same instance path (SUB307, as BT.CPP);
+* a tree may expand to at most 100,000 node instances, its SubTree calls expanded as the runtime expands
+  them (SUB309, costbt's own limit: 31 trees each calling the next four times are a small file that
+  expands to 4^30 instances, which no run or compile could finish). The error is located at the
+  SubTree call whose expansion crosses the limit, in the innermost tree that crosses it.
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ from costbt_dsl.validate.suggest import did_you_mean
 
 #: How deeply SubTree calls may nest.
 MAX_SUBTREE_DEPTH = 256
+#: How many node instances one tree may expand to, SubTree calls expanded (the SubTree nodes count too).
+MAX_TREE_INSTANCES = 100_000
 
 
 def _check_call(ctx: Context, tree_id: str, node: Node) -> list[Diagnostic]:
@@ -134,6 +140,64 @@ def _recursion_and_depth(ctx: Context) -> list[Diagnostic]:
     return out
 
 
+def _expanded_sizes(ctx: Context) -> dict[str, int]:
+    """Every tree's node count with its SubTree calls expanded, saturated at ``MAX_TREE_INSTANCES + 1``.
+
+    A call that closes a cycle (SUB302) or names no tree (SUB301) counts as its one SubTree node. Each
+    tree is sized once, after the trees it calls, without recursion.
+    """
+    walks = {id(w.tree): w for w in ctx.walks}
+    cap = MAX_TREE_INSTANCES + 1
+    size: dict[str, int] = {}
+    on_stack: set[str] = set()
+    for start in ctx.trees:
+        stack = [start]
+        while stack:
+            tid = stack[-1]
+            if tid in size:
+                stack.pop()
+                continue
+            on_stack.add(tid)
+            w = walks[id(ctx.trees[tid])]
+            pending = [
+                t for n in w.calls if (t := n.subtree_id or "") in ctx.trees and t not in size and t not in on_stack
+            ]
+            if pending:
+                stack.extend(dict.fromkeys(pending))
+                continue
+            total = len(w.nodes)
+            for n in w.calls:
+                total = min(cap, total + size.get(n.subtree_id or "", 0))
+            size[tid] = total
+            on_stack.discard(tid)
+            stack.pop()
+    return size
+
+
+def _instance_limit(ctx: Context) -> list[Diagnostic]:
+    """SUB309 at the call that makes a tree cross the instance limit, for the innermost trees that cross it."""
+    out: list[Diagnostic] = []
+    size = _expanded_sizes(ctx)
+    walks = {id(w.tree): w for w in ctx.walks}
+    for tid, tree in ctx.trees.items():
+        w = walks[id(tree)]
+        inner = (size.get(n.subtree_id or "", 0) for n in w.calls)
+        if size[tid] <= MAX_TREE_INSTANCES or max(inner, default=0) > MAX_TREE_INSTANCES:
+            continue  # within the limit, or a tree it calls crosses it already (reported there)
+        total = len(w.nodes)
+        for node in w.calls:
+            total += size.get(node.subtree_id or "", 0)
+            if total > MAX_TREE_INSTANCES:
+                msg = (
+                    f"tree '{tid}' expands to more than {MAX_TREE_INSTANCES:,} node instances once its SubTree "
+                    f"calls are expanded (this call of '{node.subtree_id}' crosses the limit); costbt allows "
+                    f"{MAX_TREE_INSTANCES:,}: call fewer trees, or fewer times"
+                )
+                out.append(error("SUB309", msg, node.span))
+                break
+    return out
+
+
 def check_subtrees(ctx: Context) -> list[Diagnostic]:
     """Every SubTree check of this module."""
     out: list[Diagnostic] = []
@@ -141,5 +205,8 @@ def check_subtrees(ctx: Context) -> list[Diagnostic]:
         for node in w.calls:
             out.extend(_check_call(ctx, w.tree.id, node))
         out.extend(_duplicate_paths(w.tree, w.calls))
-    out.extend(_recursion_and_depth(ctx))
+    recursion = _recursion_and_depth(ctx)
+    out.extend(recursion)
+    if not recursion:  # a cycle has no finite expansion: SUB302 says so
+        out.extend(_instance_limit(ctx))
     return out

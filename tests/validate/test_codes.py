@@ -52,6 +52,16 @@ def _subtree_chain(n: int) -> str:
     return v4("\n".join(trees), root='<root BTCPP_format="4" main_tree_to_execute="T0">')
 
 
+def _subtree_fan(levels: int) -> str:
+    """``levels`` trees, each but the last calling the next four times: 4^(levels-1) leaf instances."""
+    trees = []
+    for i in range(levels - 1):
+        calls = "".join(f'<SubTree ID="T{i + 1}" name="c{j}"/>' for j in range(4))
+        trees.append(f'<BehaviorTree ID="T{i}"><Sequence>{calls}</Sequence></BehaviorTree>')
+    trees.append(f'<BehaviorTree ID="T{levels - 1}"><AlwaysSuccess/></BehaviorTree>')
+    return v4("\n".join(trees), root='<root BTCPP_format="4" main_tree_to_execute="T0">')
+
+
 def _explode(monkeypatch: pytest.MonkeyPatch) -> None:
     def boom(self: object) -> None:
         raise RuntimeError("boom")
@@ -459,6 +469,8 @@ CASES: list[Case] = [
     ),
     Case("self-recursive-subtree", {"main.xml": tree('<SubTree ID="T"/>')}, [("SUB302", 3, 3)]),
     Case("subtree-chain-too-deep", {"main.xml": _subtree_chain(257)}, [("SUB303", 2, 1)]),
+    # 31 trees calling the next 4 times: T22 (174,761 instances) is the innermost past 100,000; its 3rd call crosses.
+    Case("subtree-fan-too-many-instances", {"main.xml": _subtree_fan(31)}, [("SUB309", 24, 92)]),
     Case(
         "bad-remapping-name",
         {

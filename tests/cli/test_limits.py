@@ -1,0 +1,92 @@
+"""Size and shape bombs, as a user meets them on the command line (issue 13, items 18 and 21).
+
+Each input here is small to write but was slow or endless to process: a SubTree fan that expands
+to 4^30 instances, one element with 200,000 attributes, a plot of 200 tasks, a 300,000-statement
+Script, an unbounded ``--ticks``. They must now end with exit 1 and one located error, or finish
+in time linear in their size. No test measures wall-clock time: the quadratic versions took many
+minutes at these sizes, so the subprocess timeout (far above what the linear code needs) is the
+failure signal.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+#: Far above what the linear code needs at the sizes below (seconds), far below what the quadratic took (minutes).
+TIMEOUT = 120
+
+
+def costbt(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """Run ``python -m costbt_dsl ARGS`` from this checkout; a run past TIMEOUT fails the test."""
+    path = os.pathsep.join([str(REPO), str(REPO / "backends"), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path, "COSTBT_AUTOLOAD_NODES": "0"}
+    r = subprocess.run(
+        [sys.executable, "-m", "costbt_dsl", *args],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        env=env,
+        cwd=cwd,
+    )
+    assert "Traceback" not in r.stderr and "internal error" not in r.stderr, r.stderr[-2000:]
+    return r
+
+
+def error_lines(stderr: str) -> list[str]:
+    """The lines of ``stderr`` that are diagnostics."""
+    return [line for line in stderr.splitlines() if ": error[" in line]
+
+
+def fan(tmp_path: Path, levels: int) -> str:
+    """``levels`` trees, each but the last calling the next four times (4^(levels-1) leaf instances)."""
+    trees = []
+    for i in range(levels - 1):
+        calls = "".join(f'<SubTree ID="T{i + 1}" name="c{j}"/>' for j in range(4))
+        trees.append(f'<BehaviorTree ID="T{i}"><Sequence>{calls}</Sequence></BehaviorTree>')
+    trees.append(f'<BehaviorTree ID="T{levels - 1}"><AlwaysSuccess/></BehaviorTree>')
+    path = tmp_path / "fan.xml"
+    path.write_text('<root BTCPP_format="4" main_tree_to_execute="T0">\n' + "\n".join(trees) + "\n</root>\n")
+    return str(path)
+
+
+def test_a_subtree_fan_of_4_to_the_30_instances_is_refused_by_validate_run_and_compile(tmp_path: Path) -> None:
+    path = fan(tmp_path, 31)
+    for args in (["validate", path], ["run", path], ["compile", path, "-o", str(tmp_path / "out")]):
+        r = costbt(*args)
+        assert r.returncode == 1, (args, r.stdout, r.stderr)
+        (line,) = error_lines(r.stderr)
+        # T22 is the innermost tree past the limit (174,761 instances); its third call of T23 crosses it.
+        assert line.startswith(f"{path}:24:92: error[SUB309]: tree 'T22' expands to more than 100,000"), line
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_fan_within_the_limit_still_runs(tmp_path: Path) -> None:
+    r = costbt("run", fan(tmp_path, 7), "--ticks", "1")  # 4^6 = 4,096 leaf instances, 5,461 nodes in all
+    assert r.returncode == 0 and r.stdout.startswith("SUCCESS"), r.stderr
+
+
+def test_one_element_with_200000_attributes_is_read_in_linear_time(tmp_path: Path) -> None:
+    n = 200_000
+    attrs = " ".join(f'a{i}="{i}"' for i in range(n))
+    ports = "".join(f'<input_port name="a{i}"/>' for i in range(n))
+    modelled = tmp_path / "modelled.xml"
+    modelled.write_text(
+        f'<root BTCPP_format="4"><BehaviorTree ID="T"><Foo {attrs}/></BehaviorTree>'
+        f'<TreeNodesModel><Action ID="Foo">{ports}</Action></TreeNodesModel></root>'
+    )
+    r = costbt("validate", str(modelled))
+    assert r.returncode == 0 and "ok" in r.stdout, r.stderr[-2000:]
+    # Without a model every attribute is an unknown port: one located PORT201 each, still linear.
+    bare = tmp_path / "bare.xml"
+    bare.write_text(f'<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess {attrs}/></BehaviorTree></root>')
+    r = costbt("validate", str(bare))
+    lines = error_lines(r.stderr)
+    assert r.returncode == 1 and len(lines) == n
+    assert (
+        lines[-1].startswith(f"{bare}:1:")
+        and "error[PORT201]: AlwaysSuccess has no port named 'a199999'" in (lines[-1])
+    )
