@@ -1,6 +1,8 @@
 """``costs.png``: each task's cost C_i over time, with the agents' choices and the detection marked.
 
 The paper's Figs. 4–8, 11 and 12. A task's line ends when the task is done (done tasks get no cost).
+Past :data:`~costbt_dsl.plot.heatmap.MAX_TASK_LINES` tasks the lines (and their legend) would be
+unreadable and slow to lay out: C_i is drawn as a heat map instead, one row per task.
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ import math
 
 from matplotlib.figure import Figure
 
+from costbt_dsl.plot.heatmap import MAX_TASK_LINES, draw_heatmap
 from costbt_dsl.plot.markers import draw_choices, legend_handles
 from costbt_dsl.plot.series import extend, step_times, time_limits
 from costbt_dsl.plot.style import new_figure, task_colors
@@ -31,6 +34,8 @@ def weights_caption(trace: Trace) -> str:
 def costs_figure(trace: Trace) -> Figure:
     """C_i of every task over time (steps at each evaluation); needs ``costs`` events."""
     tasks = list(trace.task_ids)
+    if len(tasks) > MAX_TASK_LINES:
+        return _costs_heatmap(trace, tasks)
     colors = task_colors(tasks)
     fig = new_figure(9.0, 4.6)
     ax = fig.add_subplot()
@@ -50,4 +55,18 @@ def costs_figure(trace: Trace) -> Figure:
     handles = legend_handles(trace, from_plan)
     if handles:
         ax.legend(handles=handles, loc="lower left", bbox_to_anchor=(1.01, 0.0), borderaxespad=0.0)
+    return fig
+
+
+def _costs_heatmap(trace: Trace, tasks: list[str]) -> Figure:
+    """:func:`costs_figure` for many tasks: C_i as a heat map, a row per task."""
+    fig = new_figure(9.0, 6.0)
+    ax = fig.add_subplot()
+    mesh = draw_heatmap(ax, trace, tasks, lambda c, task: c.costs.get(task, math.nan), f"{len(tasks)} tasks")
+    fig.colorbar(mesh, ax=ax, label="cost $C_i$ = η·H + ρ·R + ξ·E + υ·T (blank: done)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("task")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), ncols=3, frameon=False)
+    fig.suptitle(f"Task costs over time ({trace.tree or 'tree'}; weights {weights_caption(trace)})")
     return fig

@@ -10,6 +10,7 @@ failure signal.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -69,10 +70,13 @@ def test_a_fan_within_the_limit_still_runs(tmp_path: Path) -> None:
     assert r.returncode == 0 and r.stdout.startswith("SUCCESS"), r.stderr
 
 
-def test_one_element_with_200000_attributes_is_read_in_linear_time(tmp_path: Path) -> None:
-    n = 200_000
-    attrs = " ".join(f'a{i}="{i}"' for i in range(n))
-    ports = "".join(f'<input_port name="a{i}"/>' for i in range(n))
+N_ATTRIBUTES = 200_000
+ATTRIBUTES = " ".join(f'a{i}="{i}"' for i in range(N_ATTRIBUTES))
+
+
+def test_one_element_with_200000_modelled_ports_is_checked_in_linear_time(tmp_path: Path) -> None:
+    attrs = ATTRIBUTES
+    ports = "".join(f'<input_port name="a{i}"/>' for i in range(N_ATTRIBUTES))
     modelled = tmp_path / "modelled.xml"
     modelled.write_text(
         f'<root BTCPP_format="4"><BehaviorTree ID="T"><Foo {attrs}/></BehaviorTree>'
@@ -80,13 +84,62 @@ def test_one_element_with_200000_attributes_is_read_in_linear_time(tmp_path: Pat
     )
     r = costbt("validate", str(modelled))
     assert r.returncode == 0 and "ok" in r.stdout, r.stderr[-2000:]
-    # Without a model every attribute is an unknown port: one located PORT201 each, still linear.
+
+
+def test_one_element_with_200000_attributes_is_read_in_linear_time(tmp_path: Path) -> None:
+    # AlwaysSuccess has no ports: each attribute is one located PORT201 (the port lookup is trivial here,
+    # so what this measures is reading the attributes out of the XML).
     bare = tmp_path / "bare.xml"
-    bare.write_text(f'<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess {attrs}/></BehaviorTree></root>')
+    bare.write_text(f'<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess {ATTRIBUTES}/></BehaviorTree></root>')
     r = costbt("validate", str(bare))
     lines = error_lines(r.stderr)
-    assert r.returncode == 1 and len(lines) == n
+    assert r.returncode == 1 and len(lines) == N_ATTRIBUTES
     assert (
         lines[-1].startswith(f"{bare}:1:")
         and "error[PORT201]: AlwaysSuccess has no port named 'a199999'" in (lines[-1])
     )
+
+
+def many_tasks_trace(n: int) -> str:
+    """A legal sim-like trace of ``n`` tasks: costs of the remaining tasks each tick, the robot doing one a tick."""
+    dump = json.dumps
+    lines = [dump({"event": "start", "version": 1, "tree": "Many", "backend": "sim", "tick_mode": "once"})]
+    tasks = [f"t{i:03d}" for i in range(n)]
+    for tick in range(1, n + 2):
+        time = float(tick - 1)
+        lines.append(dump({"event": "tick", "tick": tick, "time": time}))
+        remaining = tasks[tick - 1 :]
+        if remaining:
+            terms = {k: {t: round(0.1 + 0.001 * i, 6) for i, t in enumerate(remaining)} for k in "HRET"}
+            weights = {"eta": 0.0, "rho": 1.0, "xi": 0.0, "upsilon": 0.0}
+            costs = dict(terms["R"])
+            lines.append(
+                dump({"event": "costs", "tick": tick, "time": time, "weights": weights, "costs": costs, "terms": terms})
+            )
+            for phase in ("start", "done"):
+                event = {
+                    "event": "task",
+                    "tick": tick,
+                    "time": time,
+                    "task": remaining[0],
+                    "agent": "robot",
+                    "phase": phase,
+                }
+                lines.append(dump(event))
+        position = [float(tick % 7), 0.0, 0.0]
+        lines.append(
+            dump(
+                {"event": "agent", "tick": tick, "time": time, "agent": "robot", "position": position, "carrying": None}
+            )
+        )
+    lines.append(dump({"event": "end", "ticks": n + 1, "status": "SUCCESS"}))
+    return "\n".join(lines) + "\n"
+
+
+def test_a_200_task_trace_is_plotted_with_fixed_size_figures(tmp_path: Path) -> None:
+    trace = tmp_path / "many.jsonl"
+    trace.write_text(many_tasks_trace(200))
+    r = costbt("plot", str(trace), "-o", str(tmp_path / "plots"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    for name in ("costs", "terms", "timeline", "cell"):
+        assert f"wrote {tmp_path / 'plots' / name}.png" in r.stdout

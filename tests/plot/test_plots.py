@@ -184,3 +184,57 @@ def test_costbt_plot_on_a_dry_run_trace_says_what_it_cannot_know(
     assert code == 0 and "note: the trace has no 'task' events" in out
     assert re.search(r"^rotor\s+human\s+\S+\s+\S+\s+done$", out, re.M)
     assert re.search(r"^stator\s+-\s+-\s+-\s+unknown$", out, re.M)
+
+
+def _many_tasks_trace(n: int) -> str:
+    """A legal trace of ``n`` tasks: each tick the costs of the remaining tasks, and the robot does one."""
+    dump = json.dumps
+    lines = [dump({"event": "start", "version": 1, "tree": "Many", "backend": "sim", "tick_mode": "once"})]
+    tasks = [f"t{i:03d}" for i in range(n)]
+    for tick in range(1, n + 2):
+        time = float(tick - 1)
+        lines.append(dump({"event": "tick", "tick": tick, "time": time}))
+        remaining = tasks[tick - 1 :]
+        if remaining:
+            terms = {k: {t: 0.1 + 0.001 * i for i, t in enumerate(remaining)} for k in "HRET"}
+            weights = {"eta": 0.25, "rho": 0.25, "xi": 0.25, "upsilon": 0.25}
+            costs = {t: 0.1 + 0.001 * i for i, t in enumerate(remaining)}
+            lines.append(
+                dump({"event": "costs", "tick": tick, "time": time, "weights": weights, "costs": costs, "terms": terms})
+            )
+            lines.append(
+                dump(
+                    {
+                        "event": "task",
+                        "tick": tick,
+                        "time": time,
+                        "task": remaining[0],
+                        "agent": "robot",
+                        "phase": "start",
+                    }
+                )
+            )
+    lines.append(dump({"event": "end", "ticks": n + 1, "status": "SUCCESS"}))
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("n", [12, 13, 200])
+def test_many_tasks_give_fixed_size_cost_figures(n: int, write_trace: WriteTrace) -> None:
+    """Up to 12 tasks terms.png has a panel per task (up to 20, costs.png a line each); past that, heat maps."""
+    from costbt_dsl.plot.costs_plot import costs_figure
+    from costbt_dsl.plot.heatmap import MAX_TASK_LINES, MAX_TASK_PANELS
+    from costbt_dsl.plot.style import plot_style
+    from costbt_dsl.plot.terms_plot import terms_figure
+
+    trace = read_trace(write_trace(_many_tasks_trace(n)))
+    with plot_style():
+        terms, costs = terms_figure(trace), costs_figure(trace)
+    panels = [ax for ax in terms.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+    if n <= MAX_TASK_PANELS:
+        assert len(panels) == n and not any(ax.collections for ax in panels)
+    else:  # four heat maps (one per weighted term), a row per task: the figure does not grow with n
+        assert len(panels) == 4 and all(len(ax.collections) == 1 for ax in panels)
+        assert terms.get_size_inches()[1] == 8.0
+    (ax, *_) = costs.axes
+    task_lines = [line for line in ax.get_lines() if line.get_label() in trace.task_ids]
+    assert len(task_lines) == (n if n <= MAX_TASK_LINES else 0)
