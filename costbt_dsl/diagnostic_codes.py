@@ -79,6 +79,7 @@ CODES: dict[str, str] = {
     "SCR401": "script syntax error",
     "SCR402": "Script, ScriptCondition or Precondition without its script",
     "SCR403": "an empty script",
+    "SCR404": "a script longer than 100,000 characters",
     # --- cost-ordered nodes (the document-level COST0xx codes are in costbt_dsl.cost.check.CODES,
     # --- the extension elements' TASK0xx codes in costbt_dsl.frontends.xml_costbt.CODES,
     # --- the DSL's CBT0xx codes in costbt_dsl.frontends.cbt_frontend.CODES)

@@ -18,7 +18,10 @@ class ScriptSyntaxError(ValueError):
         offset: 0-based character offset into ``source`` where the problem is (``len(source)``
             when something is missing at the end).
         source: the script text.
+        code: the diagnostic code the validator reports it with (``SCR401``).
     """
+
+    code = "SCR401"
 
     def __init__(self, message: str, offset: int, source: str = "") -> None:
         self.message = message
@@ -38,6 +41,17 @@ class ScriptSyntaxError(ValueError):
 
     def __reduce__(self) -> tuple[type[ScriptSyntaxError], tuple[str, int, str]]:
         return (type(self), (self.message, self.offset, self.source))
+
+
+class ScriptTooLong(ScriptSyntaxError):
+    """A script longer than :data:`~costbt_dsl.scripting.parser.MAX_SCRIPT_LENGTH` characters (``SCR404``).
+
+    Parsing is linear in the script's length, but at about 5 µs a character a script of 300,000
+    statements took over a minute to parse before the tree could run; costbt refuses such scripts
+    instead (BT.CPP has no limit). The offset is 0: the whole script is the problem.
+    """
+
+    code = "SCR404"
 
 
 class ScriptRuntimeError(ValueError):

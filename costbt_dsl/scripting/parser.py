@@ -13,6 +13,10 @@ leaves to run time or gets wrong (see :mod:`costbt_dsl.scripting` for the full l
 * an assignment whose left side is not a (possibly parenthesised) variable name, e.g.
   ``1 + x := 3`` (BT.CPP parses it and throws when it runs);
 * an integer literal outside int64 (BT.CPP silently reads it as 0).
+
+A script longer than :data:`MAX_SCRIPT_LENGTH` characters is refused (:class:`~.errors.ScriptTooLong`)
+before it is lexed: parsing is linear, but lark's LALR parser with positions spends about 25 rule
+reductions on every statement, so 300,000 statements took over a minute.
 """
 
 from __future__ import annotations
@@ -26,11 +30,13 @@ from lark import Lark, Token, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from costbt_dsl.scripting.ast import Assign, Binary, Compare, Expr, Literal, Name, Program, Ternary, Unary
-from costbt_dsl.scripting.errors import ScriptSyntaxError
+from costbt_dsl.scripting.errors import ScriptSyntaxError, ScriptTooLong
 
-__all__ = ["parse"]
+__all__ = ["MAX_SCRIPT_LENGTH", "parse"]
 
 INT64_MAX = 2**63 - 1
+#: The longest script costbt parses, in characters (a few thousand statements; real scripts are a few lines).
+MAX_SCRIPT_LENGTH = 100_000
 
 _WHITESPACE = " \t\r\n"  # the only characters BT.CPP skips
 _HEX = re.compile(r"0[xX][0-9a-fA-F]+\Z")
@@ -287,8 +293,15 @@ def parse(source: str) -> Program:
         The :class:`~.ast.Program` of one or more statements.
 
     Raises:
-        ScriptSyntaxError: the text is empty (``Empty Script``) or does not parse.
+        ScriptSyntaxError: the text is empty (``Empty Script``) or does not parse; a
+            :class:`~.errors.ScriptTooLong` when it is longer than :data:`MAX_SCRIPT_LENGTH` characters.
     """
+    if len(source) > MAX_SCRIPT_LENGTH:
+        message = (
+            f"the script is {len(source):,} characters long; costbt parses scripts of at most "
+            f"{MAX_SCRIPT_LENGTH:,}: split it over several Script nodes, or compute in a node of your own"
+        )
+        raise ScriptTooLong(message, 0, source)
     if not source.strip(_WHITESPACE):
         raise ScriptSyntaxError("Empty Script", 0, source)
 

@@ -3,7 +3,8 @@
 Scripts are the pre/post-condition attributes of any node (``_failureIf`` … ``_post``), ``Script code``,
 ``ScriptCondition code`` and ``Precondition if``. A syntax error is SCR401, located inside the attribute
 value at the parser's offset; a script node without its script is SCR402 (BT.CPP throws while
-constructing it); an empty script is SCR403 ("Empty Script"). A port value that is a ``{key}``
+constructing it); an empty script is SCR403 ("Empty Script"); a script longer than 100,000 characters is
+SCR404 (costbt's own limit, see :mod:`costbt_dsl.scripting.parser`). A port value that is a ``{key}``
 reference is read at run time and not checked here.
 """
 
@@ -47,7 +48,8 @@ def _check(
     except syntax_error as exc:
         offset = int(getattr(exc, "offset", 0) or 0)
         message = str(getattr(exc, "message", exc))
-        return [error("SCR401", f"script error in {where}: {message}", value_span(attribute, offset))]
+        code = str(getattr(exc, "code", "SCR401"))  # SCR404: longer than the parser accepts
+        return [error(code, f"script error in {where}: {message}", value_span(attribute, offset))]
     except Exception as exc:  # noqa: BLE001 - a bug in the script parser must not hide other diagnostics
         msg = f"internal error while parsing the script of {where} ({type(exc).__name__}: {exc}); please report it"
         return [error("INT001", " ".join(msg.split()), attribute.span)]

@@ -143,3 +143,18 @@ def test_a_200_task_trace_is_plotted_with_fixed_size_figures(tmp_path: Path) -> 
     assert r.returncode == 0, r.stderr[-2000:]
     for name in ("costs", "terms", "timeline", "cell"):
         assert f"wrote {tmp_path / 'plots' / name}.png" in r.stdout
+
+
+def test_a_300000_statement_script_is_refused_with_one_located_error(tmp_path: Path) -> None:
+    code = "; ".join(f"x{i % 10} := {i}" for i in range(300_000))
+    path = tmp_path / "long.xml"
+    path.write_text(
+        f'<root BTCPP_format="4">\n<BehaviorTree ID="T">\n  <Script code="{code}"/>\n</BehaviorTree>\n</root>\n'
+    )
+    for command in ("validate", "run"):
+        r = costbt(command, str(path))
+        assert r.returncode == 1, r.stderr[-2000:]
+        (line,) = error_lines(r.stderr)
+        assert line.startswith(
+            f"{path}:3:17: error[SCR404]: script error in Script code: the script is 4,088,888 characters"
+        )

@@ -530,6 +530,11 @@ CASES: list[Case] = [
     Case("script-node-syntax", {"main.xml": tree('<Script code="a :=\n   * 2"/>')}, [("SCR401", 4, 6)]),
     Case("script-missing", {"main.xml": tree("<Script/>")}, [("SCR402", 3, 3)]),
     Case("script-empty", {"main.xml": tree('<Script code=""/>')}, [("SCR403", 3, 11)]),
+    Case(
+        "script-too-long",
+        {"main.xml": tree('<Script code="' + "; ".join(f"x := {i}" for i in range(20_000)) + '"/>')},
+        [("SCR404", 3, 17)],
+    ),
     Case("precondition-empty", {"main.xml": tree('<AlwaysSuccess _while="  "/>')}, [("SCR403", 3, 18)]),
     # ------------------------------------------------------------------ cost-ordered nodes
     Case(
