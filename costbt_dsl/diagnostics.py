@@ -11,6 +11,8 @@ Every stage of costbt (front ends, validators, compiler, runtime) reports proble
 from __future__ import annotations
 
 import json
+import os
+import stat
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
@@ -111,16 +113,47 @@ def render_concise(d: Diagnostic) -> str:
     return f"{d.span.path}:{d.span.line}:{d.span.column}: {d.severity.value}[{d.code}]: {message}"
 
 
+#: Source text is shown (or used to place a column) only from regular files of at most this many bytes.
+MAX_SOURCE_BYTES = 64 * 1024 * 1024
+
+
+def read_source_file(
+    path: str, encoding: str = "utf-8", errors: str = "replace", newline: str | None = None
+) -> str | None:
+    """The text of the file at ``path`` for locating or showing a diagnostic; None when it cannot be used.
+
+    Only a regular file of at most :data:`MAX_SOURCE_BYTES` is read: a span may name any path (a
+    ``graph.json`` embeds the paths of its source), and reading ``/dev/zero`` would never end while
+    a FIFO would block. The file is opened without blocking and checked (``fstat``) before it is read.
+
+    Raises:
+        UnicodeDecodeError: the text is not in ``encoding`` and ``errors`` is ``strict``.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except (OSError, ValueError):
+        return None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_SOURCE_BYTES:
+            return None
+        with os.fdopen(fd, encoding=encoding, errors=errors, newline=newline) as f:
+            fd = -1  # the file object closes it from here
+            return f.read(MAX_SOURCE_BYTES)
+    except OSError:
+        return None
+    finally:
+        if fd >= 0:
+            os.close(fd)
+
+
 def _source_line(path: str, line: int, sources: dict[str, list[str]] | None) -> str | None:
     if line <= 0:
         return None
     lines = sources.get(path) if sources is not None else None
     if lines is None:
-        try:
-            with open(path, encoding="utf-8", errors="replace") as f:
-                lines = f.read().splitlines()
-        except OSError:
-            return None
+        text = read_source_file(path)
+        lines = text.splitlines() if text is not None else []
         if sources is not None:
             sources[path] = lines
     return lines[line - 1] if line - 1 < len(lines) else None

@@ -16,7 +16,7 @@ import re
 from collections import OrderedDict
 from typing import Literal
 
-from costbt_dsl.diagnostics import SourceSpan
+from costbt_dsl.diagnostics import SourceSpan, read_source_file
 from costbt_dsl.frontends._xmlscan import LineIndex, attribute_value_start, raw_value_offset
 from costbt_dsl.ir.document import Attribute
 
@@ -49,10 +49,11 @@ def source_text(path: str) -> str | None:
     hit = _texts.get(path)
     if hit is not None:
         return hit[0]
-    try:
-        with open(path, encoding="utf-8-sig", newline="") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError, ValueError):
+    try:  # a regular file only (a span may name /dev/zero or a FIFO), bounded
+        text = read_source_file(path, encoding="utf-8-sig", errors="strict", newline="")
+    except (UnicodeDecodeError, ValueError):
+        return None
+    if text is None:
         return None
     remember_source(path, text, "cbt" if path.endswith(".cbt") else "xml")
     return text

@@ -15,6 +15,7 @@ reached twice is read once.
 from __future__ import annotations
 
 import os
+import stat
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import paused_gc
@@ -34,6 +35,29 @@ def _read(path: str) -> tuple[bytes | None, str | None]:
     except OSError as exc:
         return None, exc.strerror or str(exc)
     return data, None
+
+
+def _read_include(path: str) -> tuple[bytes | None, str | None]:
+    """:func:`_read` for an included file, which must be a regular file (as the YAML and DSL front ends require).
+
+    The file is opened without blocking and checked with ``fstat`` before it is read: an
+    ``<include path>`` naming a FIFO blocked the load for ever, and one naming a device read it.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        return None, exc.strerror or str(exc)
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None, "not a regular file"
+        with os.fdopen(fd, "rb") as f:
+            fd = -1  # the file object closes it from here
+            return f.read(MAX_INPUT_BYTES + 1), None
+    except OSError as exc:
+        return None, exc.strerror or str(exc)
+    finally:
+        if fd >= 0:
+            os.close(fd)
 
 
 def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | None) -> Document | None:
@@ -67,7 +91,7 @@ def _load_include(session: Session, joined: str, span: SourceSpan) -> Document |
         return None
     if real in session.loaded:
         return session.loaded[real]
-    data, problem = _read(joined)
+    data, problem = _read_include(joined)
     if data is None:
         msg = f"cannot read included file '{joined}' ({problem}); the path is relative to the including file"
         session.report(error("XML021", msg, span))
