@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Callable, Collection, Iterable
 from enum import Enum
-from typing import IO, TYPE_CHECKING, Annotated, NoReturn, TypeVar
+from typing import IO, TYPE_CHECKING, Annotated, NoReturn, TypeVar, cast
 
 import typer
 
@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from costbt_dsl.backend import Backend
     from costbt_dsl.ir.document import Document
     from costbt_dsl.loader import Loaded
+    from costbt_dsl.runtime.trace import TraceFile
 
 EXIT_OK = 0
 EXIT_INVALID = 1
@@ -173,16 +174,54 @@ def load_for_run(
     return loaded, diags
 
 
-def open_trace(stack: contextlib.ExitStack, path: str, fmt: OutputFormat) -> IO[str]:
-    """``path`` opened for writing a trace (its folder made), closed with ``stack``; RUN002 and exit 1 when it
-    cannot be written."""
+def check_trace_option(trace: str | None, option: str = "--trace") -> None:
+    """An empty ``--trace`` is a usage error (exit 2): it used to write nothing, silently."""
+    if trace is not None and not trace.strip():
+        usage_error(f"{option} needs a file name (got an empty one)")
+
+
+def open_trace(stack: contextlib.ExitStack, path: str, fmt: OutputFormat, inputs: Iterable[str] = ()) -> IO[str]:
+    """:func:`open_trace_file` as a text stream, written from the start."""
+    return cast("IO[str]", open_trace_file(stack, path, fmt, inputs))
+
+
+def open_trace_file(
+    stack: contextlib.ExitStack, path: str, fmt: OutputFormat, inputs: Iterable[str] = (), held: bool = False
+) -> TraceFile:
+    """``path`` opened for one run's trace (its folder made, locked), closed with ``stack``.
+
+    Args:
+        stack: closes the file.
+        path: the trace file.
+        fmt: how to print a refusal.
+        inputs: the run's input files; a trace that is one of them is refused (RUN004).
+        held: keep the file's content until :meth:`TraceFile.begin` (see :class:`TraceFile`).
+
+    A file that cannot be opened is RUN002, one another run writes is RUN005; each one located
+    line and exit 1, with the file untouched.
+    """
+    from costbt_dsl.runtime.trace import TraceFile, TraceFileError
+
     try:
         folder = os.path.dirname(path)
         if folder:
             os.makedirs(folder, exist_ok=True)
-        return stack.enter_context(open(path, "w", encoding="utf-8"))
+        trace = TraceFile.open(path, inputs, held=held)
     except OSError as exc:
-        fail([error("RUN002", f"cannot write the trace: {exc}", SourceSpan(path, 1, 1))], fmt)
+        fail([error("RUN002", f"cannot write the trace: {exc.strerror or exc}", SourceSpan(path, 1, 1))], fmt)
+    except TraceFileError as exc:
+        fail([error(exc.code, exc.message, SourceSpan(path, 1, 1))], fmt)
+    stack.callback(trace.close)
+    return trace
+
+
+def trace_write_failure(trace: TraceFile | None) -> Diagnostic | None:
+    """RUN006 when writing ``trace`` failed (a full disk, an I/O error): the run went on, the trace stopped."""
+    if trace is None or trace.error is None:
+        return None
+    reason = trace.error.strerror or str(trace.error)
+    message = f"cannot write the trace: {reason}; it ends after its last complete line"
+    return error("RUN006", message, SourceSpan(trace.path, 1, 1))
 
 
 def read_document(path: str) -> Document:

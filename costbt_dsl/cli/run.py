@@ -5,28 +5,37 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+from collections.abc import Collection
 from enum import Enum
-from typing import IO, Annotated
+from typing import IO, TYPE_CHECKING, Annotated, cast
 
 import typer
 
 from costbt_dsl.cli.common import (
     EXIT_FAILURE,
+    EXIT_INVALID,
     EXIT_OK,
     EXIT_RAISED,
     AllowUnknownOption,
     NodesOption,
     OutputFormat,
+    check_trace_option,
     fail,
     guarded,
     load_backend,
     load_for_run,
     make_factory,
-    open_trace,
+    open_trace_file,
     print_diagnostics,
+    trace_write_failure,
 )
 from costbt_dsl.diagnostics import SourceSpan, error
+from costbt_dsl.runtime.runner import MAX_TICKS
 from costbt_dsl.runtime.status import FAILURE, status_name
+
+if TYPE_CHECKING:
+    from costbt_dsl.loader import Loaded
+    from costbt_dsl.runtime.trace import TraceFile, TraceWriter
 
 
 class TickMode(str, Enum):
@@ -43,7 +52,10 @@ def run(
     backend: Annotated[str, typer.Option("--backend", help="dry-run, sim, ros2 or an installed plugin.")] = ("dry-run"),
     script: Annotated[str | None, typer.Option("--script", help="dry-run script (YAML).")] = None,
     scenario: Annotated[str | None, typer.Option("--scenario", help="sim scenario (YAML).")] = None,
-    ticks: Annotated[int | None, typer.Option("--ticks", min=1, help="Make exactly N root tick calls.")] = None,
+    ticks: Annotated[
+        int | None,
+        typer.Option("--ticks", min=1, max=MAX_TICKS, help="Make exactly N root tick calls (at most 1,000,000)."),
+    ] = None,
     until_done: Annotated[bool, typer.Option("--until-done", help="Stop at the first SUCCESS or FAILURE.")] = False,
     tick_mode: Annotated[TickMode | None, typer.Option("--tick-mode", help="once (default) or exactly-once.")] = (None),
     trace: Annotated[str | None, typer.Option("--trace", help="Write the JSON Lines trace here.")] = None,
@@ -82,8 +94,8 @@ def run(
     """
     from costbt_dsl.backend import RunRequest, backend_factory, effective_tick_mode
     from costbt_dsl.runtime.runner import RunOptions
-    from costbt_dsl.runtime.trace import TraceWriter
 
+    check_trace_option(trace)
     be = load_backend(backend)
     factory = backend_factory(be, make_factory(nodes, fmt))
     request = RunRequest(
@@ -107,12 +119,18 @@ def run(
             os.makedirs(plots, exist_ok=True)
         except OSError as exc:
             fail([error("RUN003", f"cannot create the plots folder: {exc}", SourceSpan(plots, 1, 1))], fmt)
+    mode = guarded(lambda: effective_tick_mode(be, request), fmt) if trace else ""  # checks the script/scenario
     with contextlib.ExitStack() as stack:
-        stream: IO[str] | None = open_trace(stack, trace, fmt) if trace else None
-        mode = guarded(lambda: effective_tick_mode(be, request), fmt) if stream else ""
-        writer = TraceWriter(stream, loaded.main_tree or "", backend, mode) if stream else None
+        inputs = _run_inputs(file, [script, scenario, *(nodes or ())], loaded)
+        stream = open_trace_file(stack, trace, fmt, inputs, held=True) if trace else None
+        writer = _starting_writer(stream, loaded.main_tree or "", backend, mode) if stream else None
         outcome = guarded(lambda: be.run(loaded, request, writer), fmt)
-    if plots and trace:
+        if stream is not None:
+            stream.begin()  # a run that never ticked still writes its trace
+    trace_failure = trace_write_failure(stream)
+    if trace_failure is not None:
+        print_diagnostics([trace_failure], fmt)
+    if plots and trace and trace_failure is None:
         from costbt_dsl.plot import write_plots
 
         written = guarded(lambda: write_plots(trace, plots, loaded.document), fmt)
@@ -126,4 +144,30 @@ def run(
         raise typer.Exit(EXIT_RAISED)
     note = " (safety limit reached)" if outcome.truncated else ""
     sys.stdout.write(f"{status_name(outcome.status)} after {outcome.ticks} tick(s){note}\n")
+    if trace_failure is not None:
+        raise typer.Exit(EXIT_INVALID)
     raise typer.Exit(EXIT_FAILURE if outcome.status == FAILURE else EXIT_OK)
+
+
+def _run_inputs(file: str, options: Collection[str | None], loaded: Loaded) -> list[str]:
+    """Every file the run reads: the document (and its includes), the script, scenario and node files."""
+    out = [file, *(o for o in options if o)]
+    if loaded.document is not None:
+        out.extend(d.path for d in loaded.document.all_documents())
+    return out
+
+
+def _starting_writer(stream: TraceFile, tree_name: str, backend: str, tick_mode: str) -> TraceWriter:
+    """A trace writer whose held :class:`TraceFile` begins (is emptied and written) at the first root tick.
+
+    The backend checks its script or scenario against the document before that tick: a refused
+    run leaves an existing trace untouched.
+    """
+    from costbt_dsl.runtime.trace import TraceWriter
+
+    class StartingTraceWriter(TraceWriter):
+        def on_tick(self, tick: int, time: float) -> None:
+            stream.begin()
+            super().on_tick(tick, time)
+
+    return StartingTraceWriter(cast("IO[str]", stream), tree_name, backend, tick_mode)

@@ -20,6 +20,8 @@ from costbt_dsl.runtime.status import FAILURE, IDLE, SUCCESS
 
 #: Root tick calls made when neither a tick count nor --until-done limits a run that never ends.
 SAFETY_TICKS = 100_000
+#: The most root tick calls a run may be asked for (``--ticks``, a dry-run script's ``ticks:``).
+MAX_TICKS = 1_000_000
 
 
 @dataclass(frozen=True)

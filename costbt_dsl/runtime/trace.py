@@ -7,10 +7,14 @@ valid prefix. Events inside a tick carry ``tick`` (1-based count of root tick ca
 
 from __future__ import annotations
 
+import errno
+import io
 import json
 import math
+import os
+import stat
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import IO, Any
 
 from costbt_dsl.runtime.blackboard import EMPTY
@@ -154,3 +158,182 @@ class TraceWriter(RunObserver):
     def on_event(self, event: str, **fields: Any) -> None:
         """Another event inside the current tick (``costs``, ``plan``, ``task`` …)."""
         self._event(event, **{k: json_value(v) for k, v in fields.items()})
+
+
+class TraceFileError(Exception):
+    """The trace file cannot be used: it is an input of the run, another run writes it, or it cannot be opened.
+
+    Attributes:
+        code: ``RUN002`` (cannot be opened), ``RUN004`` (an input file), ``RUN005`` (locked by another run).
+        message: one line saying why.
+    """
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+        self.message = message
+
+
+def _stat_key(st: os.stat_result) -> tuple[int, int]:
+    return (st.st_dev, st.st_ino)
+
+
+class TraceFile(io.TextIOBase):
+    """A trace file written by one run at a time, that never truncates until asked and never raises on write.
+
+    Opening (:meth:`open`) takes an exclusive ``flock`` on the file, without waiting: a second run
+    on the same path is refused (``RUN005``) instead of interleaving its lines with the first's. A
+    path that is one of the run's input files (the same file, through any link) is refused
+    (``RUN004``) before anything is written. A FIFO without a reader is refused instead of blocking.
+
+    With ``held``, the existing content is kept and what is written stays in memory until
+    :meth:`begin` (the run has validated its input and ticks): a run refused before it starts
+    leaves an existing trace as it was, and removes the empty file it created.
+
+    Writes go out in whole lines at each :meth:`flush`. An ``OSError`` while writing (a full disk:
+    ENOSPC, EIO) is not raised into the run: it is kept in :attr:`error`, the file is cut back to
+    the last complete line (regular files), and later writes are dropped; the caller reports it.
+    """
+
+    def __init__(self, fd: int, path: str, created: bool, held: bool) -> None:
+        super().__init__()
+        self.path = path
+        self.error: OSError | None = None
+        self._fd = fd
+        self._created = created
+        self._held = held
+        self._pending: list[bytes] = []
+        self._regular = stat.S_ISREG(os.fstat(fd).st_mode)
+        self._good = 0  # bytes written in whole lines
+        if not held:
+            self._truncate()
+
+    @classmethod
+    def open(cls, path: str, inputs: Iterable[str] = (), held: bool = False) -> TraceFile:
+        """Open ``path`` for one run's trace (see the class docstring).
+
+        Args:
+            path: the trace file; its folder must exist.
+            inputs: the run's input files, which the trace must not be.
+            held: keep the file's content and hold the output until :meth:`begin`.
+
+        Raises:
+            TraceFileError: RUN002, RUN004 or RUN005 (nothing has been written then).
+        """
+        keys: dict[tuple[int, int], str] = {}
+        for name in inputs:
+            try:
+                keys.setdefault(_stat_key(os.stat(name)), name)
+            except (OSError, ValueError):
+                continue
+        flags = os.O_WRONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+        created = False
+        try:
+            try:
+                fd = os.open(path, flags | os.O_CREAT | os.O_EXCL, 0o666)
+                created = True
+            except FileExistsError:
+                fd = os.open(path, flags)
+        except OSError as exc:
+            reason = "a FIFO that no program reads" if exc.errno == errno.ENXIO else (exc.strerror or str(exc))
+            raise TraceFileError("RUN002", f"cannot write the trace: {reason}") from None
+        try:
+            same = keys.get(_stat_key(os.fstat(fd)))
+            if same is not None:
+                message = f"the trace would overwrite '{same}', an input of this run; write the trace elsewhere"
+                raise TraceFileError("RUN004", message)
+            _lock(fd)
+            os.set_blocking(fd, True)
+            return cls(fd, path, created, held)
+        except BaseException:
+            os.close(fd)
+            if created:
+                _unlink(path)
+            raise
+
+    # -- the run's side ---------------------------------------------------------------------
+    def begin(self) -> None:
+        """The run has started: empty the file and write what was held."""
+        if self._held:
+            self._held = False
+            self._truncate()
+            self.flush()
+
+    def writable(self) -> bool:
+        """True: a trace is written."""
+        return True
+
+    def write(self, text: str) -> int:
+        """Queue ``text`` (whole lines); it goes out at the next :meth:`flush`."""
+        if self.error is None:
+            self._pending.append(text.encode("utf-8"))
+        return len(text)
+
+    def flush(self) -> None:
+        """Write the queued lines (unless held); an OSError is kept in :attr:`error`, never raised."""
+        if self._held or self.error is not None or not self._pending or self.closed:
+            return
+        data = b"".join(self._pending)
+        self._pending.clear()
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[os.write(self._fd, view) :]
+        except OSError as exc:
+            self._fail(exc)
+            return
+        self._good += len(data)
+
+    def close(self) -> None:
+        """Flush and close; a run that never began leaves the file as it was (and removes one it created)."""
+        if self.closed:
+            return
+        try:
+            self.flush()
+        finally:
+            never_began = self._held
+            os.close(self._fd)
+            super().close()
+            if never_began and self._created:
+                _unlink(self.path)
+
+    # -- helpers ------------------------------------------------------------------------------
+    def _truncate(self) -> None:
+        if self._regular:
+            try:
+                os.ftruncate(self._fd, 0)
+                os.lseek(self._fd, 0, os.SEEK_SET)
+            except OSError as exc:
+                self._fail(exc)
+
+    def _fail(self, exc: OSError) -> None:
+        self.error = exc
+        self._pending.clear()
+        if self._regular:  # cut a partly written line: the trace ends after its last whole line
+            try:
+                os.ftruncate(self._fd, self._good)
+            except OSError:
+                pass
+
+
+def _lock(fd: int) -> None:
+    """An exclusive lock on ``fd`` without waiting; RUN005 when another process holds one."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no locking
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        raise TraceFileError(
+            "RUN005", "another run is writing this trace (it is locked); wait for it or write elsewhere"
+        ) from None
+    except OSError:  # a file system without locks (some network mounts): write unlocked
+        return
+
+
+def _unlink(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass

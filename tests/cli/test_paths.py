@@ -97,3 +97,137 @@ def test_a_graph_json_whose_spans_name_a_device_or_a_fifo_reports_without_readin
         assert r.returncode == 1, r.stderr
         located = [LOCATED.match(line).groups() for line in error_lines(r.stderr)]  # type: ignore[union-attr]
         assert located == [(source, "8", "34", "SCR401"), (source, "10", "31", "PORT203")], r.stderr
+
+
+# --- the trace file ------------------------------------------------------------------------------
+
+
+def _hello_run(tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return costbt("run", str(HELLO), "--script", str(HELLO_SCRIPT), *args, cwd=tmp_path)
+
+
+def test_a_trace_that_is_the_tree_or_the_script_is_refused_and_they_stay_intact(tmp_path: Path) -> None:
+    tree = tmp_path / "tree.xml"
+    tree.write_text(HELLO.read_text())
+    script = tmp_path / "script.yaml"
+    script.write_text(HELLO_SCRIPT.read_text())
+    (tmp_path / "link.jsonl").symlink_to(script)
+    for target, named in ((tree, tree), (script, script), (tmp_path / "link.jsonl", script)):
+        r = costbt("run", str(tree), "--script", str(script), "--trace", str(target))
+        assert r.returncode == 1 and r.stdout == "", r.stderr
+        assert r.stderr.splitlines() == [
+            f"{target}:1:1: error[RUN004]: the trace would overwrite '{named}', an input of this run; "
+            "write the trace elsewhere"
+        ]
+    assert tree.read_text() == HELLO.read_text() and script.read_text() == HELLO_SCRIPT.read_text()
+
+
+def test_a_trace_that_is_an_included_file_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "deliver.xml").write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="D"><AlwaysSuccess/></BehaviorTree></root>\n'
+    )
+    main = tmp_path / "main.xml"
+    main.write_text(
+        '<root BTCPP_format="4" main_tree_to_execute="M"><include path="deliver.xml"/>'
+        '<BehaviorTree ID="M"><SubTree ID="D"/></BehaviorTree></root>\n'
+    )
+    r = costbt("run", str(main), "--trace", str(tmp_path / "deliver.xml"))
+    assert r.returncode == 1 and "error[RUN004]" in r.stderr, r.stderr
+    assert "AlwaysSuccess" in (tmp_path / "deliver.xml").read_text()
+
+
+def test_an_empty_trace_name_is_a_usage_error(tmp_path: Path) -> None:
+    r = _hello_run(tmp_path, "--trace", "")
+    assert r.returncode == 2 and r.stderr == "error: --trace needs a file name (got an empty one)\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_bad_scenario_leaves_an_existing_trace_as_it_was(tmp_path: Path) -> None:
+    paper = REPO / "trees" / "paper"
+    scenario = tmp_path / "bad.scenario.yaml"
+    # valid YAML and schema, but the worker claims a task the document does not have (checked with the tree)
+    scenario.write_text((paper / "cooperative.scenario.yaml").read_text().replace("claim: gear1", "claim: gear9"))
+    trace = tmp_path / "old.jsonl"
+    trace.write_text('{"event":"start"}\n')
+    r = costbt(
+        "run", str(paper / "experiment.xml"), "--backend", "sim", "--scenario", str(scenario), "--trace", str(trace)
+    )
+    assert r.returncode == 1 and "error[SIM005]" in r.stderr, r.stderr
+    assert trace.read_text() == '{"event":"start"}\n'
+    # a refused run creates no trace either
+    r = costbt(
+        "run",
+        str(paper / "experiment.xml"),
+        "--backend",
+        "sim",
+        "--scenario",
+        str(scenario),
+        "--trace",
+        "new.jsonl",
+        cwd=tmp_path,
+    )
+    assert r.returncode == 1 and not (tmp_path / "new.jsonl").exists()
+
+
+def test_a_trace_another_run_writes_is_refused(tmp_path: Path) -> None:
+    import fcntl
+
+    trace = tmp_path / "shared.jsonl"
+    trace.write_text("the other run's line\n")
+    with open(trace, "a") as other:  # the lock a run holds for as long as it writes
+        fcntl.flock(other.fileno(), fcntl.LOCK_EX)
+        r = _hello_run(tmp_path, "--trace", str(trace))
+        assert r.returncode == 1 and r.stderr.splitlines() == [
+            f"{trace}:1:1: error[RUN005]: another run is writing this trace (it is locked); "
+            "wait for it or write elsewhere"
+        ]
+        assert trace.read_text() == "the other run's line\n"
+    r = _hello_run(tmp_path, "--trace", str(trace))  # once the other run is done
+    assert r.returncode == 0 and trace.read_text().startswith('{"event":"start"')
+
+
+def test_a_full_device_is_one_error_line_and_exit_1(tmp_path: Path) -> None:
+    r = _hello_run(tmp_path, "--trace", "/dev/full")  # every write fails with ENOSPC
+    assert r.returncode == 1
+    assert r.stderr.splitlines() == [
+        "/dev/full:1:1: error[RUN006]: cannot write the trace: No space left on device; "
+        "it ends after its last complete line"
+    ]
+    assert r.stdout == "SUCCESS after 3 tick(s)\n"  # the run itself ended cleanly
+
+
+def test_a_full_file_system_keeps_the_trace_whole_lines(tmp_path: Path) -> None:
+    if os.geteuid() != 0:
+        pytest.skip("mounting a small tmpfs needs root")
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr!r}")
+    try:
+        trace = disk / "t.jsonl"
+        r = _hello_run(tmp_path, "--ticks", "3000", "--trace", str(trace))  # a few MB of trace: 64 KiB fill up
+        assert r.returncode == 1
+        assert r.stderr.splitlines() == [
+            f"{trace}:1:1: error[RUN006]: cannot write the trace: No space left on device; "
+            "it ends after its last complete line"
+        ]
+        text = trace.read_text()
+        assert text.endswith("\n") and len(text) > 1000
+        assert all(json.loads(line)["event"] for line in text.splitlines())  # no torn line
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_ticks_past_the_maximum_are_refused(tmp_path: Path) -> None:
+    r = _hello_run(tmp_path, "--ticks", str(10**20))
+    assert r.returncode == 2 and "Invalid value for '--ticks'" in r.stderr and "1000000" in r.stderr
+    script = tmp_path / "many.yaml"
+    script.write_text(HELLO_SCRIPT.read_text() + "ticks: 100000000000000000000\n")
+    r = costbt("run", str(HELLO), "--script", str(script))
+    assert r.returncode == 1
+    line = len(HELLO_SCRIPT.read_text().splitlines()) + 1
+    assert r.stderr.splitlines() == [
+        f"{script}:{line}:8: error[DRY006]: ticks is 100,000,000,000,000,000,000; a run makes at most 1,000,000 "
+        "root tick calls"
+    ]

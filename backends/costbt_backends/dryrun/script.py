@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import yaml
 
 from costbt_dsl.frontends.yaml_located import LocatedYamlReader, read_located
+from costbt_dsl.runtime.runner import MAX_TICKS
 from costbt_dsl.testing.scripted import LEAF_STATUSES, LeafScript
 
 CODES: dict[str, str] = {
@@ -30,6 +31,7 @@ CODES: dict[str, str] = {
     "DRY003": "a leaf status is not SUCCESS, FAILURE or RUNNING",
     "DRY004": "an event is malformed (needs before_tick or after_tick, and set or halt_tree)",
     "DRY005": "a tick number or count is not a positive integer",
+    "DRY006": "ticks is more than 1,000,000 root tick calls",
 }
 
 _TOP_KEYS = {"tick_mode", "ticks", "default", "leaves", "blackboard", "events", "period_ms"}
@@ -170,7 +172,11 @@ class _Parser(LocatedYamlReader[DryRunScript]):
                 if mode is not None:
                     fields["tick_mode"] = mode
             elif key == "ticks":
-                fields["ticks"] = self.positive_int(v, "ticks")
+                count = self.positive_int(v, "ticks")
+                if count is not None and count > MAX_TICKS:
+                    self.err("DRY006", f"ticks is {count:,}; a run makes at most {MAX_TICKS:,} root tick calls", v)
+                    count = None
+                fields["ticks"] = count
             elif key == "period_ms":
                 p = self.value(v)
                 if isinstance(p, bool) or not isinstance(p, int | float) or p < 0:
