@@ -181,12 +181,17 @@ def check_trace_option(trace: str | None, option: str = "--trace") -> None:
 
 
 def open_trace(stack: contextlib.ExitStack, path: str, fmt: OutputFormat, inputs: Iterable[str] = ()) -> IO[str]:
-    """:func:`open_trace_file` as a text stream, written from the start."""
-    return cast("IO[str]", open_trace_file(stack, path, fmt, inputs))
+    """:func:`open_trace_file` as a text stream written from the start, whose writes raise an OSError."""
+    return cast("IO[str]", open_trace_file(stack, path, fmt, inputs, strict=True))
 
 
 def open_trace_file(
-    stack: contextlib.ExitStack, path: str, fmt: OutputFormat, inputs: Iterable[str] = (), held: bool = False
+    stack: contextlib.ExitStack,
+    path: str,
+    fmt: OutputFormat,
+    inputs: Iterable[str] = (),
+    held: bool = False,
+    strict: bool = False,
 ) -> TraceFile:
     """``path`` opened for one run's trace (its folder made, locked), closed with ``stack``.
 
@@ -196,6 +201,7 @@ def open_trace_file(
         fmt: how to print a refusal.
         inputs: the run's input files; a trace that is one of them is refused (RUN004).
         held: keep the file's content until :meth:`TraceFile.begin` (see :class:`TraceFile`).
+        strict: writes raise their OSError (else it is kept for :func:`trace_write_failure`).
 
     A file that cannot be opened is RUN002, one another run writes is RUN005; each one located
     line and exit 1, with the file untouched.
@@ -206,7 +212,7 @@ def open_trace_file(
         folder = os.path.dirname(path)
         if folder:
             os.makedirs(folder, exist_ok=True)
-        trace = TraceFile.open(path, inputs, held=held)
+        trace = TraceFile.open(path, inputs, held=held, strict=strict)
     except OSError as exc:
         fail([error("RUN002", f"cannot write the trace: {exc.strerror or exc}", SourceSpan(path, 1, 1))], fmt)
     except TraceFileError as exc:

@@ -195,10 +195,11 @@ class TraceFile(io.TextIOBase):
     the last complete line (regular files), and later writes are dropped; the caller reports it.
     """
 
-    def __init__(self, fd: int, path: str, created: bool, held: bool) -> None:
+    def __init__(self, fd: int, path: str, created: bool, held: bool, strict: bool = False) -> None:
         super().__init__()
         self.path = path
         self.error: OSError | None = None
+        self._strict = strict
         self._fd = fd
         self._created = created
         self._held = held
@@ -209,13 +210,15 @@ class TraceFile(io.TextIOBase):
             self._truncate()
 
     @classmethod
-    def open(cls, path: str, inputs: Iterable[str] = (), held: bool = False) -> TraceFile:
+    def open(cls, path: str, inputs: Iterable[str] = (), held: bool = False, strict: bool = False) -> TraceFile:
         """Open ``path`` for one run's trace (see the class docstring).
 
         Args:
             path: the trace file; its folder must exist.
             inputs: the run's input files, which the trace must not be.
             held: keep the file's content and hold the output until :meth:`begin`.
+            strict: also raise the first OSError of a write (after cutting the file back), for a
+                caller that reports it where it happens.
 
         Raises:
             TraceFileError: RUN002, RUN004 or RUN005 (nothing has been written then).
@@ -244,7 +247,7 @@ class TraceFile(io.TextIOBase):
                 raise TraceFileError("RUN004", message)
             _lock(fd)
             os.set_blocking(fd, True)
-            return cls(fd, path, created, held)
+            return cls(fd, path, created, held, strict)
         except BaseException:
             os.close(fd)
             if created:
@@ -281,6 +284,8 @@ class TraceFile(io.TextIOBase):
                 view = view[os.write(self._fd, view) :]
         except OSError as exc:
             self._fail(exc)
+            if self._strict:
+                raise
             return
         self._good += len(data)
 

@@ -222,6 +222,9 @@ def test_a_full_file_system_keeps_the_trace_whole_lines(tmp_path: Path) -> None:
 def test_ticks_past_the_maximum_are_refused(tmp_path: Path) -> None:
     r = _hello_run(tmp_path, "--ticks", str(10**20))
     assert r.returncode == 2 and "Invalid value for '--ticks'" in r.stderr and "1000000" in r.stderr
+
+
+def test_a_dry_run_script_asking_past_the_maximum_ticks_is_a_located_error(tmp_path: Path) -> None:
     script = tmp_path / "many.yaml"
     script.write_text(HELLO_SCRIPT.read_text() + "ticks: 100000000000000000000\n")
     r = costbt("run", str(HELLO), "--script", str(script))
