@@ -77,4 +77,4 @@ def test_every_problem_is_reported_not_just_the_first() -> None:
 
 
 def test_every_code_is_documented() -> None:
-    assert set(CODES) == {"DRY001", "DRY002", "DRY003", "DRY004", "DRY005"}
+    assert set(CODES) == {"DRY001", "DRY002", "DRY003", "DRY004", "DRY005", "DRY006"}
