@@ -74,10 +74,12 @@ CODES: dict[str, str] = {
     "SUB306": "a mandatory port of the SubTree's model is not remapped",
     "SUB307": "two SubTree calls in one tree with the same name (duplicate path)",
     "SUB308": "<SubTree ID> names a node type",
+    "SUB309": "a tree expands to more than 100,000 node instances through its SubTree calls",
     # --- scripts
     "SCR401": "script syntax error",
     "SCR402": "Script, ScriptCondition or Precondition without its script",
     "SCR403": "an empty script",
+    "SCR404": "a script longer than 100,000 characters",
     # --- cost-ordered nodes (the document-level COST0xx codes are in costbt_dsl.cost.check.CODES,
     # --- the extension elements' TASK0xx codes in costbt_dsl.frontends.xml_costbt.CODES,
     # --- the DSL's CBT0xx codes in costbt_dsl.frontends.cbt_frontend.CODES)
