@@ -7,19 +7,23 @@ format is the walk (a :class:`LocatedYamlReader` subclass's :meth:`~LocatedYamlR
 the code the format gives to "cannot be read / is not YAML" (``SIM001``, ``DRY001``, …); this module
 holds what is the same: spans, reporting, plain values, the read, and the compose.
 
-The document front end (:mod:`costbt_dsl.frontends.yaml_frontend`) has its own, stricter reader
-(duplicate keys, aliases, depth and size limits); these files are small and hand-written.
+The text is read with the policy of the document front end (:mod:`costbt_dsl.frontends._yaml_policy`):
+no aliases, no key written twice, no tags, no deep nesting, one document, finite numbers and 64-bit
+integers; each refusal is one located diagnostic with the format's "cannot be read" code.
 """
 
 from __future__ import annotations
 
 import math
+import os
 from abc import ABC, abstractmethod
 from typing import Generic, TypeGuard, TypeVar
 
 import yaml
 
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
+from costbt_dsl.frontends._yaml_policy import ComposedYaml, compose_checked
+from costbt_dsl.frontends.text_input import MAX_INPUT_BYTES
 
 __all__ = ["TICK_MODES", "LocatedYamlReader", "is_number", "read_located"]
 
@@ -47,6 +51,7 @@ class LocatedYamlReader(ABC, Generic[T]):
         self.path = path
         self.unreadable_code = unreadable_code
         self.diags: list[Diagnostic] = []
+        self.composed = ComposedYaml(None)
 
     @abstractmethod
     def parse(self, root: yaml.Node | None) -> T:
@@ -63,8 +68,8 @@ class LocatedYamlReader(ABC, Generic[T]):
         self.diags.append(error(code, msg, self.span(node)))
 
     def value(self, node: yaml.Node) -> object:
-        """The plain Python value of ``node`` (as ``yaml.safe_load`` reads it)."""
-        return yaml.safe_load(yaml.serialize(node))
+        """The plain Python value of ``node``: None, bool, int, float (finite), str, list or dict."""
+        return self.composed.value(node)
 
     def tick_mode(self, node: yaml.Node, code: str) -> str | None:
         """A ``tick_mode`` value (one of :data:`TICK_MODES`), else ``code`` at it and None."""
@@ -82,17 +87,11 @@ class LocatedYamlReader(ABC, Generic[T]):
             DiagnosticError: the text is not YAML (one diagnostic, at the problem), or :meth:`parse`
                 reported problems (all of them, in the order they were found).
         """
-        code, path = self.unreadable_code, self.path
-        try:
-            root = yaml.compose(text, Loader=yaml.SafeLoader)
-        except yaml.MarkedYAMLError as exc:
-            mark = exc.problem_mark or exc.context_mark
-            line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
-            raise DiagnosticError(
-                [error(code, f"invalid YAML: {exc.problem or exc}", SourceSpan(path, line, col))]
-            ) from None
-        except yaml.YAMLError as exc:
-            raise DiagnosticError([error(code, f"invalid YAML: {exc}", SourceSpan(path, 1, 1))]) from None
+        composed, problems = compose_checked(text, self.path, self.unreadable_code)
+        if composed is None:
+            raise DiagnosticError(problems)
+        self.composed = composed
+        root = composed.root
         result = self.parse(root)
         if self.diags:
             raise DiagnosticError(self.diags)
@@ -104,9 +103,11 @@ def read_located(path: str, code: str, what: str) -> str:
 
     Raises:
         DiagnosticError: ``code`` at ``path:1:1``, "cannot read ``what``: …", when the file cannot be
-            read or is not UTF-8.
+            read, is not UTF-8 or is larger than :data:`~costbt_dsl.frontends.text_input.MAX_INPUT_BYTES`.
     """
     try:
+        if os.path.getsize(path) > MAX_INPUT_BYTES:
+            raise DiagnosticError([error(code, f"cannot read {what}: the file is too large", SourceSpan(path, 1, 1))])
         with open(path, encoding="utf-8") as f:
             return f.read()
     except (OSError, UnicodeDecodeError) as exc:

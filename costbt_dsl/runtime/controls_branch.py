@@ -148,7 +148,10 @@ def switch_int(text: str, enums: Mapping[str, int] | None) -> int | None:
         return int(enums[text])
     if _FROM_CHARS_INT.fullmatch(text) is None:
         return None
-    value = int(text)
+    digits = text.lstrip("-").lstrip("0") or "0"
+    if len(digits) > 10:
+        return None  # more digits than an int32 has (and int() refuses more than 4300)
+    value = -int(digits) if text[0] == "-" else int(digits)
     if value < _INT32_MIN or value > _INT32_MAX:
         return None
     return value

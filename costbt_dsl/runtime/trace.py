@@ -3,6 +3,10 @@
 One JSON object per line; the file is flushed after every root tick call, so a crash leaves a
 valid prefix. Events inside a tick carry ``tick`` (1-based count of root tick calls) and ``time``
 (the backend's clock).
+
+Every line is strict JSON: a float that is not finite (NaN, ±infinity), wherever it is in an event,
+is written as the string ``"nan"``, ``"inf"`` or ``"-inf"`` (never as ``NaN``/``Infinity``, which
+JSON does not have), the same text a non-finite blackboard value has always been written as.
 """
 
 from __future__ import annotations
@@ -22,6 +26,33 @@ from costbt_dsl.runtime.status import STATUS_NAMES
 TRACE_VERSION = 1
 
 
+def _non_finite(value: float) -> str:
+    """The trace's text for a float that is not finite: ``nan``, ``inf`` or ``-inf``."""
+    return str(value)
+
+
+def strict_json(value: Any) -> Any:
+    """``value`` (made of dicts, lists, tuples and JSON scalars) with every non-finite float as its text.
+
+    Used only when an event holds such a float, which :func:`json.dumps` with ``allow_nan=False``
+    refuses; walks without recursion, so the depth of ``value`` does not matter.
+    """
+    root: list[Any] = [value]
+    stack: list[tuple[Any, Any]] = [(root, 0)]
+    seen: set[int] = set()  # a container met twice is left as it is (json.dumps then reports the cycle)
+    while stack:
+        parent, key = stack.pop()
+        item = parent[key]
+        if isinstance(item, float) and not math.isfinite(item):
+            parent[key] = _non_finite(float(item))
+        elif isinstance(item, dict | list | tuple) and id(item) not in seen:
+            seen.add(id(item))
+            copy: dict[Any, Any] | list[Any] = dict(item) if isinstance(item, dict) else list(item)
+            parent[key] = copy
+            stack.extend((copy, k) for k in (copy if isinstance(copy, dict) else range(len(copy))))
+    return root[0]
+
+
 def json_value(value: object) -> Any:
     """A JSON-ready form of a blackboard value (ints stay ints, floats floats, EMPTY → null).
 
@@ -31,7 +62,7 @@ def json_value(value: object) -> Any:
     """
     t = type(value)
     if t is float:
-        return value if math.isfinite(value) else str(value)  # type: ignore[arg-type]
+        return value if math.isfinite(value) else _non_finite(value)  # type: ignore[arg-type]
     if t is str or t is int or t is bool:
         return value
     if value is EMPTY or value is None:
@@ -46,7 +77,7 @@ def json_value(value: object) -> Any:
     if isinstance(value, bool | int | str):
         return value
     if isinstance(value, float):
-        return value if math.isfinite(value) else str(value)
+        return value if math.isfinite(value) else _non_finite(value)
     if isinstance(value, list | tuple | deque):
         return [json_value(v) for v in value]
     if isinstance(value, Mapping):
@@ -84,7 +115,11 @@ class TraceWriter(RunObserver):
         self.flush()
 
     def _write(self, obj: dict[str, Any]) -> None:
-        self._lines.append(json.dumps(obj, separators=(",", ":")))
+        try:
+            line = json.dumps(obj, separators=(",", ":"), allow_nan=False)
+        except ValueError:  # a NaN or infinity somewhere in the event: written as its text
+            line = json.dumps(strict_json(obj), separators=(",", ":"), allow_nan=False)
+        self._lines.append(line)
 
     def _event(self, event: str, **fields: Any) -> None:
         obj: dict[str, Any] = {"event": event, "tick": self.tick, "time": self.time}

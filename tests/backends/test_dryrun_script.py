@@ -77,4 +77,32 @@ def test_every_problem_is_reported_not_just_the_first() -> None:
 
 
 def test_every_code_is_documented() -> None:
-    assert set(CODES) == {"DRY001", "DRY002", "DRY003", "DRY004", "DRY005"}
+    assert set(CODES) == {"DRY001", "DRY002", "DRY003", "DRY004", "DRY005", "DRY006"}
+
+
+@pytest.mark.parametrize(
+    ("text", "code", "words"),
+    [
+        ("period_ms: .nan\n", "DRY001", "the number '.nan' is not finite"),
+        ("period_ms: .inf\n", "DRY001", "the number '.inf' is not finite"),
+        ("period_ms: 1.0e+300\n", "DRY002", "period_ms must be a number of milliseconds from 0 to 86400000"),
+        ("period_ms: -1\n", "DRY002", "period_ms must be a number of milliseconds from 0 to 86400000"),
+        ("period_ms: true\n", "DRY002", "got True"),
+    ],
+)
+def test_period_ms_is_finite_and_in_range(text: str, code: str, words: str) -> None:
+    """Issue 13, item 17: a NaN or infinite period would reach the trace's ``time`` field."""
+    with pytest.raises(DiagnosticError) as info:
+        parse_script_text(text, "p.yaml")
+    (d,) = info.value.diagnostics
+    assert (d.code, d.span.line, d.span.column) == (code, 1, 12) and words in d.message
+
+
+def test_tiny_and_largest_periods_read() -> None:
+    assert parse_script_text("period_ms: 5.0e-324\n").period == 0.0
+    assert parse_script_text("period_ms: 86400000\n").period == 86400.0
+
+
+def test_leaf_keys_are_located() -> None:
+    s = parse_script_text("leaves:\n  A: [SUCCESS]\n  Grsp: FAILURE\n", "s.yaml")
+    assert {k: (v.line, v.column) for k, v in s.leaf_spans.items()} == {"A": (2, 3), "Grsp": (3, 3)}

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from costbt_backends.dryrun.script import DryRunScript, ScriptEvent, load_script
 from costbt_dsl.backend import RunRequest
+from costbt_dsl.diagnostics import Diagnostic, warning
 from costbt_dsl.ir.catalogue import NodeSpec
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.clock import VirtualClock
@@ -41,6 +42,30 @@ class DryRunBackend:
     def leaf_names(self, request: RunRequest) -> set[str]:
         """Names and IDs the script scripts: such leaves need no node model."""
         return set(self.script_for(request).leaves)
+
+    def warnings(self, loaded: Loaded, request: RunRequest) -> list[Diagnostic]:
+        """A DRY006 warning at each leaf the script names that no node of the document has (by name or ID).
+
+        A misspelt leaf (``Grsp`` for ``Grasp``) would otherwise be silently ignored, and the real leaf
+        run with the script's ``default``. Raises DiagnosticError for a bad script.
+        """
+        script = self.script_for(request)
+        if loaded.document is None or not script.leaves:
+            return []
+        names: set[str] = set()
+        for doc in loaded.document.all_documents():
+            for tree in doc.trees:
+                stack = [tree.root] if tree.root is not None else []
+                while stack:
+                    node = stack.pop()
+                    names.update((node.id, node.instance_name))
+                    stack.extend(node.children)
+        out = []
+        for leaf, span in script.leaf_spans.items():
+            if leaf not in names:
+                msg = f"the script names leaf '{leaf}', but no node of the tree has that name or ID; check the spelling"
+                out.append(warning("DRY006", msg, span))
+        return out
 
     def build(
         self, loaded: Loaded, script: DryRunScript, observers: list[Observer], factory: Factory | None = None

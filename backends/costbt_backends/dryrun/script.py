@@ -21,16 +21,22 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from costbt_dsl.frontends.yaml_located import LocatedYamlReader, read_located
+from costbt_dsl.diagnostics import SourceSpan
+from costbt_dsl.frontends.yaml_located import LocatedYamlReader, is_number, read_located
 from costbt_dsl.testing.scripted import LEAF_STATUSES, LeafScript
 
 CODES: dict[str, str] = {
-    "DRY001": "the script file cannot be read or is not valid YAML",
+    "DRY001": "the script file cannot be read, is not valid YAML, or holds YAML costbt refuses (an alias, a key "
+    "written twice, a tag, deep nesting, a non-finite number, an integer over 64 bits)",
     "DRY002": "a script key is unknown or has the wrong type",
     "DRY003": "a leaf status is not SUCCESS, FAILURE or RUNNING",
     "DRY004": "an event is malformed (needs before_tick or after_tick, and set or halt_tree)",
     "DRY005": "a tick number or count is not a positive integer",
+    "DRY006": "the script names a leaf the tree does not have (warning)",
 }
+
+#: The longest period_ms: a day of virtual time per root tick call.
+MAX_PERIOD_MS = 86_400_000
 
 _TOP_KEYS = {"tick_mode", "ticks", "default", "leaves", "blackboard", "events", "period_ms"}
 
@@ -57,6 +63,8 @@ class DryRunScript:
     leaves: dict[str, LeafScript] = field(default_factory=dict)
     blackboard: dict[str, object] = field(default_factory=dict)
     events: tuple[ScriptEvent, ...] = ()
+    #: Where each key of ``leaves`` is written (for the DRY006 warning).
+    leaf_spans: dict[str, SourceSpan] = field(default_factory=dict, compare=False)
 
 
 class _Parser(LocatedYamlReader[DryRunScript]):
@@ -160,6 +168,7 @@ class _Parser(LocatedYamlReader[DryRunScript]):
             return DryRunScript(self.path)
         fields: dict[str, object] = {}
         leaves: dict[str, LeafScript] = {}
+        spans: dict[str, SourceSpan] = {}
         events: list[ScriptEvent] = []
         for k, v in self.mapping(root, "a dry-run script"):
             key = self.value(k)
@@ -173,8 +182,9 @@ class _Parser(LocatedYamlReader[DryRunScript]):
                 fields["ticks"] = self.positive_int(v, "ticks")
             elif key == "period_ms":
                 p = self.value(v)
-                if isinstance(p, bool) or not isinstance(p, int | float) or p < 0:
-                    self.err("DRY002", f"period_ms must be a number ≥ 0, got {p!r}", v)
+                if not is_number(p) or not 0 <= p <= MAX_PERIOD_MS:
+                    msg = f"period_ms must be a number of milliseconds from 0 to {MAX_PERIOD_MS} (a day), got {p!r}"
+                    self.err("DRY002", msg, v)
                 else:
                     fields["period"] = float(p) / 1000.0
             elif key == "default":
@@ -183,9 +193,11 @@ class _Parser(LocatedYamlReader[DryRunScript]):
                     fields["default"] = st[0]
             elif key == "leaves":
                 for lk, lv in self.mapping(v, "leaves"):
-                    made = self.leaf(str(self.value(lk)), lv)
+                    name = str(self.value(lk))
+                    made = self.leaf(name, lv)
                     if made is not None:
-                        leaves[str(self.value(lk))] = made
+                        leaves[name] = made
+                        spans[name] = self.span(lk)
             elif key == "blackboard":
                 for bk, bv in self.mapping(v, "blackboard"):
                     fields.setdefault("blackboard", {})[str(self.value(bk))] = self.value(bv)  # type: ignore[index]
@@ -197,7 +209,7 @@ class _Parser(LocatedYamlReader[DryRunScript]):
                         ev = self.event(item)
                         if ev is not None:
                             events.append(ev)
-        return DryRunScript(self.path, leaves=leaves, events=tuple(events), **fields)  # type: ignore[arg-type]
+        return DryRunScript(self.path, leaves=leaves, events=tuple(events), leaf_spans=spans, **fields)  # type: ignore[arg-type]
 
 
 def parse_script_text(text: str, path: str = "<script>") -> DryRunScript:
