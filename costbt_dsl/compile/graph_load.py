@@ -17,11 +17,13 @@ Problems are located diagnostics (:data:`CODES`) at the offending place of the J
 from __future__ import annotations
 
 import bisect
+import contextlib
 import dataclasses
 import json
+import sys
 import types
 import typing
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Callable, Collection, Iterator, Mapping
 from functools import cache
 from typing import Any, Literal, Union
 
@@ -29,6 +31,7 @@ import networkx as nx
 
 from costbt_dsl.compile.graph import FORMAT, FORMAT_VERSION, graph_from_loaded, to_node_link
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
+from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
 from costbt_dsl.ir import document as ir_document
 from costbt_dsl.ir import tasks as ir_tasks
 from costbt_dsl.ir.catalogue import Catalogue
@@ -77,6 +80,8 @@ IR_CLASSES: dict[str, type] = {
     )
 }
 _TAG = "$"
+#: The recursion limit while a document is decoded (see :func:`_deeper_recursion`).
+_DECODE_RECURSION = 8000
 #: The node attributes compared with the tree the document expands to.
 _NODE_FIELDS = ("type", "kind", "name", "path", "tree", "subtree", "ports", "scripts")
 
@@ -318,7 +323,7 @@ def _field(data: Mapping[str, Any], key: str, kind: type, at: Pointer) -> Any:
 
 def _parse(path: str, text: str) -> tuple[dict[str, Any], ir_document.Document]:
     """The JSON data and the decoded document; ``GraphFormatError`` for anything malformed."""
-    data = json.loads(text)
+    data = loads_located(text)
     if not isinstance(data, dict):
         top = _json_name(data)
         raise GraphFormatError("GRAPH003", f"not a {FORMAT} file: the top level is {top}, not an object", ())
@@ -351,8 +356,25 @@ def _parse(path: str, text: str) -> tuple[dict[str, Any], ir_document.Document]:
             needed = ("id",) if key == "nodes" else ("source", "target", "order")
             for name in needed:
                 _field(item, name, int, (key, i))
-    document = decode_document(attrs["document"], ("graph", "document"))
+    with _deeper_recursion():
+        document = decode_document(attrs["document"], ("graph", "document"))
     return data, document
+
+
+@contextlib.contextmanager
+def _deeper_recursion() -> Iterator[None]:
+    """Room for the decoder's recursion (a few frames per JSON level) over JSON the decoder could read.
+
+    ``json.loads`` succeeded under the normal limit, so the JSON is less than about a thousand
+    levels deep; decoding a tree 256 nodes deep (which the validator accepts) takes some four
+    thousand frames.
+    """
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, _DECODE_RECURSION))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
 
 
 def _compare(data: Mapping[str, Any], graph: nx.DiGraph) -> None:
@@ -433,6 +455,8 @@ def load_graph(
         data, document = _parse(path, text)
     except json.JSONDecodeError as exc:
         return refused(error("GRAPH002", f"not JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno)))
+    except JsonLimit as exc:
+        return refused(error("GRAPH002", f"not JSON costbt can read: {exc}", SourceSpan(path, exc.line, exc.column)))
     except GraphFormatError as bad:
         return refused(error(bad.code, bad.message, _span(path, text, bad.pointer)))
     loaded = load_checked(document, [], allow_unknown, known_leaves, warn_unknown, builtin)

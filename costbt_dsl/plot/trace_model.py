@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
+from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
 
 __all__ = [
     "CODES",
@@ -338,7 +339,9 @@ class _Reader:
             return None
         value = obj[name]
         if not _is_kind(value, kind):
-            self.problem("TRACE003", f"'{event}' event: '{name}' must be {_KIND_NAMES[kind]}, not {_json_name(value)}")
+            self.problem(
+                "TRACE003", f"'{event}' event: '{name}' must be {_KIND_NAMES[kind]}, not {_mismatch(value, kind)}"
+            )
             return None
         return value
 
@@ -358,9 +361,12 @@ class _Reader:
         first = not self.started
         self.started = True
         try:
-            obj = json.loads(text)
+            obj = loads_located(text)
         except json.JSONDecodeError as exc:
             self.problem("TRACE002", f"not JSON: {exc.msg}", exc.colno)
+            return
+        except JsonLimit as exc:
+            self.problem("TRACE002", f"not JSON costbt can read: {exc}", exc.column)
             return
         if not isinstance(obj, dict) or not isinstance(obj.get("event"), str):
             self.problem("TRACE002", "a trace line must be a JSON object with an 'event' string")
@@ -538,13 +544,27 @@ def _is_kind(value: object, kind: str) -> bool:
     raise ValueError(kind)
 
 
+def _mismatch(value: object, kind: str) -> str:
+    """What ``value`` is, said so that it differs from what ``kind`` asks for."""
+    if kind == "numbers" and isinstance(value, dict):
+        key, item = next((k, v) for k, v in value.items() if not _is_number(v))
+        return f"an object whose '{key}' is {_json_name(item)}"
+    if kind == "position" and isinstance(value, list):
+        if len(value) != 3:
+            return f"a list of {len(value)}"
+        return f"a list holding {_json_name(next(v for v in value if not _is_number(v)))}"
+    if kind == "strs" and isinstance(value, list):
+        return f"a list holding {_json_name(next(v for v in value if not isinstance(v, str)))}"
+    return _json_name(value)
+
+
 def _json_name(value: object) -> str:
     if value is None:
         return "null"
     if isinstance(value, bool):
         return "a boolean"
     if isinstance(value, int | float):
-        return "a number"
+        return "a number" if math.isfinite(value) else f"{json.dumps(value)} (not a JSON number)"
     if isinstance(value, str):
         return "a string"
     if isinstance(value, list):

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 
 from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
+from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
 
 __all__ = ["CODES", "Overlay", "read_overlay"]
 
@@ -67,9 +68,11 @@ def _events(path: str) -> list[tuple[int, dict[str, object]]]:
         if not text.strip():
             continue
         try:
-            obj = json.loads(text)
+            obj = loads_located(text)
         except json.JSONDecodeError as exc:
             raise _fail("OVL002", f"not JSON: {exc.msg}", path, number, exc.colno) from None
+        except JsonLimit as exc:
+            raise _fail("OVL002", f"not JSON costbt can read: {exc}", path, number, exc.column) from None
         if not isinstance(obj, dict) or not isinstance(obj.get("event"), str):
             raise _fail("OVL002", "a trace line must be a JSON object with an 'event'", path, number)
         out.append((number, obj))

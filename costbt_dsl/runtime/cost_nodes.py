@@ -326,7 +326,7 @@ class _CostOrderedControl(BuiltinControl):
         if text.startswith("json:"):
             try:
                 parsed = json.loads(text[5:])
-            except ValueError as exc:
+            except (ValueError, RecursionError) as exc:  # not JSON, an integer over 4300 digits, too deep
                 raise self.fail(f"{self._who()}: port 'costs': {exc}") from None
             if isinstance(parsed, dict):
                 return parsed

@@ -53,6 +53,7 @@ def _script(text: str) -> dict[str, str]:
     return {"hello.xml": HELLO, "s.script.yaml": text}
 
 
+_START = '{"event":"start","version":1,"tree":"M","backend":"dry-run","tick_mode":"once"}\n'
 _RUN_SCRIPT = ("run", "{hello.xml}", "--script", "{s.script.yaml}", "--trace", "{out.jsonl}")
 
 CASES: dict[str, Case] = {
@@ -135,11 +136,66 @@ CASES: dict[str, Case] = {
         "RUN001",
         ("num_cycles", "out of range"),
     ),
+    # --- 21: JSON inputs (graph.json, trace lines) nested too deeply or holding huge integers
+    "graph-json-deep": Case(
+        {"g.graph.json": "[" * DEEP + "]" * DEEP},
+        ("run", "{g.graph.json}"),
+        "g.graph.json:1:501",
+        "GRAPH002",
+        ("nests deeper than 500 levels",),
+    ),
+    "graph-json-5000-digit-int": Case(
+        {"g.graph.json": '{"graph": {"x": ' + BIG + "}}"},
+        ("run", "{g.graph.json}"),
+        "g.graph.json:1:17",
+        "GRAPH002",
+        ("integer of 5000 digits",),
+    ),
+    "trace-line-deep": Case(
+        {"t.jsonl": _START + "[" * DEEP + "]" * DEEP + "\n"},
+        ("plot", "{t.jsonl}", "-o", "{plots.d}"),
+        "t.jsonl:2:501",
+        "TRACE002",
+        ("nests deeper than 500 levels",),
+    ),
+    "trace-line-5000-digit-int": Case(
+        {"t.jsonl": _START + '{"event":"tick","tick":' + BIG + ',"time":0}\n'},
+        ("plot", "{t.jsonl}", "-o", "{plots.d}"),
+        "t.jsonl:2:24",
+        "TRACE002",
+        ("integer of 5000 digits",),
+    ),
+    "trace-nan-time-is-named": Case(
+        {"t.jsonl": _START + '{"event":"tick","tick":1,"time":NaN}\n'},
+        ("plot", "{t.jsonl}", "-o", "{plots.d}"),
+        "t.jsonl:2:1",
+        "TRACE003",
+        ("'time' must be a number, not NaN (not a JSON number)",),
+    ),
+    "diagram-overlay-trace-deep": Case(
+        {"hello.xml": HELLO, "t.jsonl": _START + "[" * DEEP + "]" * DEEP + "\n"},
+        ("diagram", "{hello.xml}", "--trace", "{t.jsonl}", "--at", "1", "-o", "{d.svg}"),
+        "t.jsonl:2:501",
+        "OVL002",
+        ("nests deeper than 500 levels",),
+    ),
 }
 
 
 def _expand(arg: str, folder: Path) -> str:
     return re.sub(r"\{([^{}]+\.[a-z.]+)\}", lambda m: str(folder / m.group(1)), arg)
+
+
+def test_a_valid_tree_250_nodes_deep_runs_from_its_graph_json(tmp_path: Path) -> None:
+    """The validator accepts 256 levels; the graph decoder recursed out of stack at about 240."""
+    depth = 250
+    tree = tmp_path / "deep.xml"
+    tree.write_text(_xml("<Sequence>" * depth + "<AlwaysSuccess/>" + "</Sequence>" * depth), encoding="utf-8")
+    runner = CliRunner()
+    compiled = runner.invoke(app, ["compile", str(tree), "-o", str(tmp_path)])
+    assert compiled.exit_code == 0, compiled.stdout + compiled.stderr
+    ran = runner.invoke(app, ["run", str(tmp_path / "deep.graph.json")])
+    assert (ran.exit_code, ran.stdout.strip()) == (0, "SUCCESS after 1 tick(s)"), ran.stdout + ran.stderr
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

@@ -143,7 +143,7 @@ CASES: list[tuple[str, list[str]]] = [
     ),
     (
         START + '\n{"event":"agent","tick":1,"time":0,"agent":"robot","position":[1,2],"carrying":null}\n',
-        ["t.jsonl:2:1: error[TRACE003]: 'agent' event: 'position' must be a list of 3 numbers, not a list"],
+        ["t.jsonl:2:1: error[TRACE003]: 'agent' event: 'position' must be a list of 3 numbers, not a list of 2"],
     ),
     (
         START + '\n{"event":"agent","tick":1,"time":0,"agent":"robot","position":[1,2,0],"carrying":3}\n',
