@@ -20,6 +20,7 @@ import bisect
 import contextlib
 import dataclasses
 import json
+import math
 import sys
 import types
 import typing
@@ -169,12 +170,15 @@ def _type_name(tp: object) -> str:
 
 
 def _json_name(value: object) -> str:
+    """What a JSON value is, in a message (an integer and another number are told apart)."""
     if value is None:
         return "null"
     if isinstance(value, bool):
         return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
+    if isinstance(value, int):
+        return "an integer"
+    if isinstance(value, float):
+        return "a number" if math.isfinite(value) else f"{json.dumps(value)} (not a JSON number)"
     if isinstance(value, str):
         return "a string"
     if isinstance(value, list):
@@ -187,7 +191,7 @@ _SCALARS: dict[type, tuple[Callable[[object], bool], str]] = {
     type(None): (lambda v: v is None, "null"),
     bool: (lambda v: isinstance(v, bool), "a boolean"),
     int: (lambda v: isinstance(v, int) and not isinstance(v, bool), "an integer"),
-    float: (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool), "a number"),
+    float: (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v), "a number"),
     str: (lambda v: isinstance(v, str), "a string"),
 }
 

@@ -7,6 +7,7 @@ no "internal error". The corpus is generated (deep nesting and long numbers are 
 
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -213,3 +214,41 @@ def test_hostile_input_is_one_located_error(name: str, tmp_path: Path) -> None:
     assert (got["where"], got["code"]) == (str(tmp_path / case.where), case.code), got.group(0)[:300]
     for word in case.words:
         assert word in got["msg"], got["msg"][:300]
+
+
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [(1.5, "field 'id' is a number, not an integer"), (float("nan"), "field 'id' is NaN (not a JSON number)")],
+    ids=["float-id", "nan-id"],
+)
+def test_a_graph_json_field_of_the_wrong_number_says_which(tmp_path: Path, value: float, words: str) -> None:
+    """It said "field 'id' is a number, not a number"."""
+    tree = tmp_path / "t.xml"
+    tree.write_text(TINY, encoding="utf-8")
+    runner = CliRunner()
+    assert runner.invoke(app, ["compile", str(tree), "-o", str(tmp_path)]).exit_code == 0
+    graph = tmp_path / "t.graph.json"
+    data = json.loads(graph.read_text(encoding="utf-8"))
+    data["nodes"][0]["id"] = value
+    graph.write_text(json.dumps(data), encoding="utf-8")
+    ran = runner.invoke(app, ["run", str(graph)])
+    (line,) = ran.stderr.splitlines()
+    assert ran.exit_code == 1 and line.startswith(f"{graph}:1:") and "error[GRAPH003]" in line and words in line
+
+
+def test_a_non_finite_number_in_a_graph_json_document_is_refused(tmp_path: Path) -> None:
+    """A NaN task weight would reach the cost model at run time."""
+    source = tmp_path / "t.yaml"
+    source.write_text(
+        "trees:\n  - ID: M\n    root:\n      AlwaysSuccess: {}\n"
+        "tasks:\n  - {id: a, position: [1, 0, 0], weight: 1.5, duration: 2}\n",
+        encoding="utf-8",
+    )
+    runner = CliRunner()
+    compiled = runner.invoke(app, ["compile", str(source), "-o", str(tmp_path)])
+    assert compiled.exit_code == 0, compiled.stderr
+    graph = tmp_path / "t.graph.json"
+    graph.write_text(graph.read_text(encoding="utf-8").replace('"weight": 1.5', '"weight": NaN'), encoding="utf-8")
+    ran = runner.invoke(app, ["run", str(graph)])
+    (line,) = ran.stderr.splitlines()
+    assert ran.exit_code == 1 and "error[GRAPH005]: expected a number, found NaN (not a JSON number)" in line
