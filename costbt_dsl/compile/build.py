@@ -47,8 +47,9 @@ def build_program(
     """
     doc = loaded.document
     if doc is None or not loaded.ok or loaded.main_tree is None:
+        where = SourceSpan(doc.path if doc is not None else "<input>", 1, 1)  # the file, not "<input>"
         raise DiagnosticError(
-            loaded.diagnostics or [error("BLD001", "no main tree to run", SourceSpan("<input>", 1, 1))]
+            loaded.diagnostics or [error("BLD001", "no main tree to run: the document defines no tree", where)]
         )
     models = {m.id: m for m in doc.model_list() if m.kind == "subtree"}
     try:

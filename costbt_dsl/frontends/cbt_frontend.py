@@ -94,6 +94,7 @@ CODES: dict[str, str] = {
     "CBT011": "an ID is written as an attribute where the syntax has its own place for it",
     "CBT012": "a tree does not have exactly one root node",
     "CBT013": "a quoted node or attribute name that is not an XML name (BT.CPP reads them as XML)",
+    "CBT014": "the file is empty (nothing but blanks and comments)",
 }
 
 _INPUT_CODES = InputCodes(not_utf8="CBT009", too_large="CBT009")
@@ -128,6 +129,9 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
                 items = read_raw(text)
             except UnexpectedInput as exc:
                 return None, [syntax_error(exc, text, path)]
+            if not items:  # as an empty .xml or .yaml file, an empty .cbt file is no document
+                msg = "the file is empty; a document needs at least a 'tree NAME { … }'"
+                return None, [error("CBT014", msg, SourceSpan(path, 1, 1))]
             remember_source(path, text, "cbt")
             with loading(real):
                 document = build_document(items, text, path, base_dir, diagnostics, _load)

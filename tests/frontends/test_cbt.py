@@ -330,6 +330,8 @@ ERRORS = [
     ('tree T {\n  A "odd name"="1"\n}\n', "CBT013", 2, 5),  # a port XML cannot spell
     ('tree T {\n  "odd node" a="1"\n}\n', "CBT013", 2, 3),  # an element XML cannot spell
     ('models {\n  action A {\n    metadata "odd key"="v"\n  }\n}\n', "CBT013", 3, 14),
+    ("", "CBT014", 1, 1),  # an empty file, as an empty .xml or .yaml file, is no document
+    ("// only a comment\n\n   \n/* and another */\n", "CBT014", 1, 1),
 ]
 
 

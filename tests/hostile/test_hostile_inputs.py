@@ -180,6 +180,17 @@ CASES: dict[str, Case] = {
         "OVL002",
         ("nests deeper than 500 levels",),
     ),
+    # --- 21: .cbt files with nothing to run
+    "cbt-empty": Case({"t.cbt": ""}, ("validate", "{t.cbt}"), "t.cbt:1:1", "CBT014", ("the file is empty",)),
+    "cbt-comments-only": Case(
+        {"t.cbt": "// nothing yet\n"}, ("validate", "{t.cbt}"), "t.cbt:1:1", "CBT014", ("the file is empty",)
+    ),
+    "cbt-root-line-only-run": Case(
+        {"t.cbt": 'root BTCPP_format="4"\n'}, ("run", "{t.cbt}"), "t.cbt:1:1", "BLD001", ("defines no tree",)
+    ),
+    "xml-no-tree-run": Case(
+        {"t.xml": '<root BTCPP_format="4"/>\n'}, ("run", "{t.xml}"), "t.xml:1:1", "BLD001", ("defines no tree",)
+    ),
 }
 
 
