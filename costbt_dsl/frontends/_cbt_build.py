@@ -35,7 +35,7 @@ from costbt_dsl.frontends._cbt_raw import (
     RawValue,
 )
 from costbt_dsl.frontends._construct import frozen_constructor
-from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, include_problem, joined_include_path
+from costbt_dsl.frontends.includes import LOADING, implicit_tree_count, include_problem, joined_include_path
 from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
 from costbt_dsl.frontends.xml_names import is_xml_name
@@ -68,8 +68,8 @@ _ESCAPE = re.compile(r"\\(u\{([0-9a-fA-F]{1,6})\}|.)", re.DOTALL)
 _SIMPLE_ESCAPES = {'"': '"', "\\": "\\", "n": "\n", "r": "\r", "t": "\t"}
 _DIRECTIONS: dict[str, PortDirection] = {"in": "input", "out": "output", "inout": "inout"}
 
-#: Real paths of the DSL files being read (outermost first): an include that returns to one is a cycle.
-_LOADING = IncludeStack("costbt_cbt_loading")
+#: The files being read, of every syntax (outermost first): an include that returns to one is a cycle.
+_LOADING = LOADING
 
 
 class Abort(Exception):
@@ -83,9 +83,9 @@ def decode_comment(raw: str) -> str:
     return raw[2:].removesuffix("\r") + " "
 
 
-def loading(real: str | None) -> AbstractContextManager[None]:
-    """Mark ``real`` as being read (for include cycles) inside the ``with`` block."""
-    return _LOADING.loading(real)
+def loading(real: str | None, shown: str | None = None) -> AbstractContextManager[None]:
+    """Mark ``real`` (shown as ``shown``) as being read (for include cycles) inside the ``with`` block."""
+    return _LOADING.loading(real, shown)
 
 
 def _describe(value: RawValue) -> str:
@@ -701,5 +701,5 @@ def build_document(
 
 
 def loading_paths() -> tuple[str, ...]:
-    """The real paths of the DSL files being read now (outermost first)."""
+    """The real paths of the files being read now, of every syntax (outermost first)."""
     return _LOADING.paths()

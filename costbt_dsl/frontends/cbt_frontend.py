@@ -133,7 +133,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
                 msg = "the file is empty; a document needs at least a 'tree NAME { … }'"
                 return None, [error("CBT014", msg, SourceSpan(path, 1, 1))]
             remember_source(path, text, "cbt")
-            with loading(real):
+            with loading(real, path):
                 document = build_document(items, text, path, base_dir, diagnostics, _load)
             del items  # freed while the collector is paused: its next run need not scan the raw parse
         return document, diagnostics

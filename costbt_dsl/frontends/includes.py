@@ -1,9 +1,11 @@
-"""What the YAML and DSL front ends share about includes: the files being read, and what an include may not do.
+"""What the front ends share about includes: the files being read, and what an include may not do.
 
-Each front end keeps an :class:`IncludeStack` of the real paths it is reading (outermost first, per
-thread and task, as a :class:`~contextvars.ContextVar`); an include that returns to one of them is a
-cycle. :func:`include_problem` words what stops an include from loading, and :func:`implicit_tree_count`
-counts the implicit ``BehaviorTree_N`` IDs that included files used, which BT.CPP numbers across files.
+The XML, YAML and DSL front ends push every file they read on one :class:`IncludeStack`,
+:data:`LOADING` (the real paths and the paths as written, outermost first, per thread and task, as a
+:class:`~contextvars.ContextVar`); an include that returns to one of them is a cycle, whichever
+syntaxes the files of the cycle are written in. :func:`include_problem` words what stops an include
+from loading, and :func:`implicit_tree_count` counts the implicit ``BehaviorTree_N`` IDs that included
+files used, which BT.CPP numbers across files.
 """
 
 from __future__ import annotations
@@ -15,31 +17,44 @@ from contextvars import ContextVar
 
 from costbt_dsl.ir.document import Include
 
-__all__ = ["IncludeStack", "implicit_tree_count", "include_problem", "joined_include_path"]
+__all__ = ["LOADING", "IncludeStack", "cycle_message", "implicit_tree_count", "include_problem", "joined_include_path"]
 
 
 class IncludeStack:
-    """The real paths of the files one front end is reading now (outermost first)."""
+    """The files being read now (outermost first): each one's real path and its path as diagnostics show it."""
 
     def __init__(self, name: str) -> None:
         """Make an empty stack; ``name`` names its context variable."""
-        self._paths: ContextVar[tuple[str, ...]] = ContextVar(name, default=())
+        self._files: ContextVar[tuple[tuple[str, str], ...]] = ContextVar(name, default=())
 
     @contextmanager
-    def loading(self, real: str | None) -> Iterator[None]:
-        """Mark ``real`` as being read inside the ``with`` block (nothing when it is None: a text, not a file)."""
+    def loading(self, real: str | None, shown: str | None = None) -> Iterator[None]:
+        """Mark ``real`` (shown as ``shown``, default ``real``) as being read inside the ``with`` block.
+
+        Nothing is marked when ``real`` is None (a text, not a file).
+        """
         if real is None:
             yield
             return
-        token = self._paths.set((*self._paths.get(), real))
+        token = self._files.set((*self._files.get(), (real, shown if shown is not None else real)))
         try:
             yield
         finally:
-            self._paths.reset(token)
+            self._files.reset(token)
 
     def paths(self) -> tuple[str, ...]:
         """The real paths being read, outermost first."""
-        return self._paths.get()
+        return tuple(real for real, _ in self._files.get())
+
+    def chain(self, real: str) -> list[str]:
+        """The shown paths from the file ``real`` (being read) to the innermost file."""
+        files = self._files.get()
+        first = next(i for i, (r, _) in enumerate(files) if r == real)
+        return [shown for _, shown in files[first:]]
+
+
+#: The one stack every front end reads on, so that a cycle through files of different syntaxes is found.
+LOADING = IncludeStack("costbt_including")
 
 
 def joined_include_path(base_dir: str, value: str) -> str:
@@ -49,11 +64,17 @@ def joined_include_path(base_dir: str, value: str) -> str:
 
 def include_problem(joined: str, stack: IncludeStack) -> str | None:
     """Why the file ``joined`` cannot be included (a cycle, or no such file), or None when it can."""
-    if os.path.realpath(joined) in stack.paths():
-        return f"include cycle: '{joined}' is being read already; remove one of these includes"
+    real = os.path.realpath(joined)
+    if real in stack.paths():
+        return cycle_message(stack.chain(real), joined)
     if not os.path.isfile(joined):
         return f"cannot read included file '{joined}'; the path is relative to the including file"
     return None
+
+
+def cycle_message(chain: list[str], joined: str) -> str:
+    """The message of an include cycle: the files from the one included again to the including one, then it."""
+    return "include cycle: " + " → ".join([*chain, joined]) + "; remove one of these includes"
 
 
 def implicit_tree_count(includes: Iterable[Include]) -> int:

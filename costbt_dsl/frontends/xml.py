@@ -8,8 +8,9 @@
 Reading is safe for untrusted input (see :mod:`costbt_dsl.frontends._xmlsafe`) and never raises: every
 problem, including an unexpected internal one, comes back as a :class:`~costbt_dsl.diagnostics.Diagnostic`.
 ``<include path>`` elements are followed recursively (relative to the including file; for a string,
-relative to ``base_dir`` or the current directory, as BT.CPP does), cycles are reported, and a file
-reached twice is read once.
+relative to ``base_dir`` or the current directory, as BT.CPP does), cycles are reported (also those
+through files of other syntaxes), and a file reached twice is read once. An included ``.yaml``,
+``.yml`` or ``.cbt`` file is read by its own front end, as the YAML and DSL front ends do.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import paused_gc
 from costbt_dsl.frontends._xmlbuild import DocumentBuilder, Session
 from costbt_dsl.frontends._xmlsafe import MAX_INPUT_BYTES, parse_bytes
+from costbt_dsl.frontends.includes import LOADING, cycle_message
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.text_input import internal_error
 from costbt_dsl.ir.document import Document
@@ -50,7 +52,7 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
         def load_include(joined: str, span: SourceSpan) -> Document | None:
             return _load_include(session, joined, span)
 
-        with paused_gc():
+        with paused_gc(), LOADING.loading(real, path):
             return DocumentBuilder(session, path, parsed, base_dir, load_include).build()
     finally:
         if real is not None:
@@ -58,15 +60,24 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
             session.stack_paths.pop()
 
 
+#: Included files with these extensions are read by their own front end, not as XML.
+_OTHER_SYNTAXES = frozenset({".yaml", ".yml", ".cbt"})
+
+
 def _load_include(session: Session, joined: str, span: SourceSpan) -> Document | None:
     real = os.path.realpath(joined)
-    if real in session.stack:
-        chain = session.stack_paths[session.stack.index(real) :] + [joined]
-        msg = "include cycle: " + " → ".join(chain) + "; remove one of these includes"
-        session.report(error("XML022", msg, span))
+    if real in LOADING.paths():  # every front end's files: a cycle may pass through YAML or DSL files
+        session.report(error("XML022", cycle_message(LOADING.chain(real), joined), span))
         return None
     if real in session.loaded:
         return session.loaded[real]
+    if os.path.splitext(joined)[1].lower() in _OTHER_SYNTAXES and os.path.isfile(joined):
+        from costbt_dsl.frontends import load_document  # late: the package imports this module
+
+        other, diagnostics = load_document(joined)
+        session.diagnostics.extend(diagnostics)
+        session.loaded[real] = other
+        return other
     data, problem = _read(joined)
     if data is None:
         msg = f"cannot read included file '{joined}' ({problem}); the path is relative to the including file"

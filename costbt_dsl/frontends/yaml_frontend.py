@@ -84,7 +84,7 @@ from yaml.nodes import Node as YamlNode
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import frozen_constructor, paused_gc
 from costbt_dsl.frontends._yaml_fast import NotInSubset, fast_compose
-from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, include_problem, joined_include_path
+from costbt_dsl.frontends.includes import LOADING, implicit_tree_count, include_problem, joined_include_path
 from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
@@ -158,8 +158,8 @@ _make_span = frozen_constructor(SourceSpan)
 _make_node = frozen_constructor(Node)
 _make_attribute = frozen_constructor(Attribute)
 
-#: Real paths of the YAML files being read (outermost first): an include that returns to one is a cycle.
-_LOADING = IncludeStack("costbt_yaml_loading")
+#: The files being read, of every syntax (outermost first): an include that returns to one is a cycle.
+_LOADING = LOADING
 
 
 class _Abort(Exception):
@@ -782,7 +782,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
             if root is None:
                 return None, diagnostics
             remember_source(path, text)
-            with _LOADING.loading(real):
+            with _LOADING.loading(real, path):
                 document = reader.document(root)
             # Free the composed graph by reference counting while the collector is still paused, so
             # that its first run afterwards does not scan millions of dead nodes and marks.

@@ -43,3 +43,19 @@ def test_missing_file(tmp_path: Path, name: str) -> None:
 def test_a_directory_is_not_a_file(tmp_path: Path) -> None:
     doc, diagnostics = load_document(str(tmp_path))
     assert doc is None and [d.code for d in diagnostics] == ["SRC001"]
+
+
+def test_an_xml_file_includes_yaml_and_dsl_files_by_their_own_front_end(tmp_path: Path) -> None:
+    """Issue 13, item 21: an included YAML file was read as XML ("malformed XML")."""
+    (tmp_path / "n.yaml").write_text("trees:\n  - ID: N\n    root:\n      AlwaysSuccess: {}\n", encoding="utf-8")
+    (tmp_path / "k.cbt").write_text("tree K {\n  AlwaysFailure\n}\n", encoding="utf-8")
+    main = tmp_path / "m.xml"
+    main.write_text(
+        '<root BTCPP_format="4" main_tree_to_execute="M">\n  <include path="n.yaml"/>\n  <include path="k.cbt"/>\n'
+        '  <BehaviorTree ID="M"><Sequence><SubTree ID="N"/><SubTree ID="K"/></Sequence></BehaviorTree>\n</root>\n',
+        encoding="utf-8",
+    )
+    doc, diagnostics = load_document(str(main))
+    assert diagnostics == [] and doc is not None
+    assert set(doc.tree_map()) == {"M", "N", "K"}
+    assert [inc.document.source_syntax for inc in doc.includes if inc.document] == ["yaml", "cbt"]

@@ -191,6 +191,39 @@ CASES: dict[str, Case] = {
     "xml-no-tree-run": Case(
         {"t.xml": '<root BTCPP_format="4"/>\n'}, ("run", "{t.xml}"), "t.xml:1:1", "BLD001", ("defines no tree",)
     ),
+    # --- 21: include cycles through files of different syntaxes
+    "include-cycle-xml-yaml": Case(
+        {
+            "a.xml": '<root BTCPP_format="4"><include path="b.yaml"/>'
+            '<BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree></root>\n',
+            "b.yaml": "includes:\n  - path: a.xml\ntrees:\n  - ID: N\n    root:\n      AlwaysSuccess: {}\n",
+        },
+        ("validate", "{a.xml}"),
+        "b.yaml:2:11",
+        "YAML007",
+        ("include cycle: ", "a.xml → ", "b.yaml → ", "a.xml; remove one of these includes"),
+    ),
+    "include-cycle-cbt-yaml": Case(
+        {
+            "a.cbt": 'include "b.yaml"\ntree M {\n  AlwaysSuccess\n}\n',
+            "b.yaml": "includes:\n  - path: a.cbt\ntrees:\n  - ID: N\n    root:\n      AlwaysSuccess: {}\n",
+        },
+        ("validate", "{a.cbt}"),
+        "b.yaml:2:11",
+        "YAML007",
+        ("include cycle: ",),
+    ),
+    "include-cycle-yaml-cbt-xml": Case(
+        {
+            "a.yaml": "includes:\n  - path: b.cbt\ntrees:\n  - ID: M\n    root:\n      AlwaysSuccess: {}\n",
+            "b.cbt": 'include "c.xml"\ntree N {\n  AlwaysSuccess\n}\n',
+            "c.xml": '<root BTCPP_format="4">\n  <include path="a.yaml"/>\n</root>\n',
+        },
+        ("validate", "{a.yaml}"),
+        "c.xml:2:12",
+        "XML022",
+        ("include cycle: ",),
+    ),
 }
 
 
