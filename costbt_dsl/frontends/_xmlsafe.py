@@ -23,6 +23,16 @@ MAX_INPUT_BYTES = 64 * 1024 * 1024
 _UTF8_BOM = b"\xef\xbb\xbf"
 _LXML_POSITION_SUFFIX = re.compile(r",\s*line \d+,\s*column \d+\s*$")
 _PROLOG_ITEM = re.compile(r"\s*(<\?.*?\?>|<!--.*?-->)", re.S)
+_PARSER_JARGON = re.compile(r"^Resource limit exceeded:\s*|[,;]?\s*(?:try|use) XML_PARSE_HUGE(?: option)?", re.I)
+#: libxml2's messages for its size limits, in words (its option names mean nothing to a user).
+_LIMITS: tuple[tuple[str, str], ...] = (
+    ("Excessive depth", "elements are nested more than 256 levels deep"),
+    ("Text node too long", "a text is longer than 10 MB, more than costbt reads"),
+    ("Comment too big", "a comment is longer than 10 MB, more than costbt reads"),
+    ("Name too long", "an element or attribute name is longer than 50,000 characters, more than costbt reads"),
+    ("AttValue length too long", "an attribute value is longer than 10 MB, more than costbt reads"),
+    ("Buffer size limit exceeded", "a name, attribute value or text is longer than 10 MB, more than costbt reads"),
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +94,14 @@ def _doctype_offset(text: str) -> int | None:
     return None
 
 
+def _plain(message: str) -> str:
+    """libxml2's ``message`` without its jargon: a size limit in words, no ``XML_PARSE_HUGE`` advice."""
+    for marker, words in _LIMITS:
+        if marker.lower() in message.lower():
+            return words
+    return _PARSER_JARGON.sub("", message).strip() or "syntax error"
+
+
 def _parser() -> etree.XMLParser:
     return etree.XMLParser(
         resolve_entities=False,
@@ -123,9 +141,7 @@ def parse_bytes(data: bytes, path: str) -> tuple[ParsedXml | None, list[Diagnost
         # libxml2 counts columns in characters of the UTF-8 input (a BOM not counted), as costbt does.
         line, column = exc.position if exc.position else (1, 1)
         line, column = max(line or 1, 1), max(column or 1, 1)
-        message = _LXML_POSITION_SUFFIX.sub("", str(exc.msg or exc)).strip() or "syntax error"
-        if "Excessive depth" in message:
-            message = "elements are nested more than 256 levels deep"
+        message = _plain(_LXML_POSITION_SUFFIX.sub("", str(exc.msg or exc)).strip() or "syntax error")
         return None, [error("XML001", f"malformed XML: {message}", SourceSpan(path, line, column))]
     docinfo = root.getroottree().docinfo
     if getattr(docinfo, "doctype", "") or getattr(docinfo, "internalDTD", None) is not None:

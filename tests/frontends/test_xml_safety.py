@@ -188,3 +188,30 @@ def test_random_markup_never_crashes(text: str) -> None:
 def test_every_corpus_file_parses_without_internal_errors(allow_unknown: bool) -> None:
     for data in CORPUS_TEXTS:
         parse_and_validate(data, allow_unknown)
+
+
+_BIG = "x" * (11 * 1024 * 1024)
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        (
+            f'<root BTCPP_format="4"><BehaviorTree ID="M"><Script code="{_BIG}"/></BehaviorTree></root>',
+            "longer than 10 MB",
+        ),
+        (
+            f'<root BTCPP_format="4"><BehaviorTree ID="M"><A/></BehaviorTree>{_BIG}</root>',
+            "a text is longer than 10 MB",
+        ),
+        (f'<root BTCPP_format="4"><!--{_BIG}--></root>', "a comment is longer than 10 MB"),
+        ('<root BTCPP_format="4"><A' + "a" * 60_000 + "/></root>", "name is longer than 50,000 characters"),
+    ],
+    ids=["attribute", "text", "comment", "name"],
+)
+def test_size_limits_are_said_in_words_not_libxml2_options(text: str, words: str) -> None:
+    """Issue 13, item 21: the message said "try XML_PARSE_HUGE" (a libxml2 option the user cannot set)."""
+    doc, diagnostics = parse_xml_string(text, path="big.xml")
+    (d,) = diagnostics
+    assert doc is None and d.code == "XML001" and words in d.message, d.message
+    assert "XML_PARSE_HUGE" not in d.message and "Resource limit" not in d.message
