@@ -40,12 +40,14 @@ __all__ = ["CODES", "MAX_TASK_WEIGHT_KG", "check_cost_document"]
 
 #: A task weight at or above this (kg) is taken as a unit mistake (grams?).
 MAX_TASK_WEIGHT_KG = 1000.0
+#: The largest task coordinate, metres: farther apart, the cost model's distances overflow to NaN.
+MAX_TASK_COORDINATE_M = 1.0e6
 
 CODES: dict[str, str] = {
     # --- tasks
     "COST001": "a task id is used by more than one task",
     "COST002": "a task id is empty, has surrounding spaces or contains ';' (the list separator)",
-    "COST003": "a task position is not three finite numbers [x, y, z] in metres",
+    "COST003": "a task position is not three finite numbers [x, y, z] in metres, each within ±1e6 m",
     "COST004": "a task weight is not a number of kg in [0, 1000)",
     "COST005": "a task duration (nominal or mean) is not a number of seconds > 0",
     "COST006": "a mean duration is given for an unknown agent",
@@ -119,11 +121,17 @@ def _check_task(
         first_span[tid] = at("id")
 
     pos = task.position
-    if not isinstance(pos, Sequence) or isinstance(pos, str) or len(pos) != 3 or not all(_is_number(v) for v in pos):
+    if (
+        not isinstance(pos, Sequence)
+        or isinstance(pos, str)
+        or len(pos) != 3
+        or not all(_is_number(v) and abs(v) <= MAX_TASK_COORDINATE_M for v in pos)
+    ):
         out.append(
             error(
                 "COST003",
-                f"{label}: position must be [x, y, z], three finite numbers of metres, got {pos!r}",
+                f"{label}: position must be [x, y, z], three finite numbers of metres within "
+                f"±{MAX_TASK_COORDINATE_M:g}, got {pos!r}",
                 at("position"),
             )
         )

@@ -224,6 +224,16 @@ CASES: dict[str, Case] = {
         "XML022",
         ("include cycle: ",),
     ),
+    "task-position-1e308": Case(
+        {
+            "t.yaml": "trees:\n  - ID: M\n    root:\n      AlwaysSuccess: {}\n"
+            "tasks:\n  - {id: a, position: [1.0e+308, -1.0e+308, 0], weight: 1, duration: 2}\n"
+        },
+        ("validate", "{t.yaml}"),
+        "t.yaml:6:13",
+        "COST003",
+        ("within ±1e+06",),
+    ),
 }
 
 
