@@ -31,7 +31,7 @@ from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 
-__all__ = ["ALIAS_MESSAGE", "MAX_DEPTH", "ComposedYaml", "compose_checked"]
+__all__ = ["ALIAS_MESSAGE", "MAX_DEPTH", "ComposedYaml", "compose_checked", "reader_problem"]
 
 #: How deep lists and mappings may nest (a scenario or script needs a handful of levels).
 MAX_DEPTH = 100
@@ -205,10 +205,18 @@ class _Checker:
             seen.add((type(value), value))
 
 
-def _reader_place(text: str, position: int) -> tuple[int, int]:
-    """The 1-based line and column of character ``position`` of ``text``."""
-    before = text[:position]
-    return before.count("\n") + 1, position - (before.rfind("\n") + 1) + 1
+def reader_problem(exc: yaml.reader.ReaderError, text: str, byte_offset: bool = False) -> tuple[str, int, int]:
+    """PyYAML's refusal of a character, as a message and the 1-based line and column of the character.
+
+    ``byte_offset``: the error comes from libyaml (``CSafeLoader``), whose position counts UTF-8 bytes.
+    """
+    position = max(exc.position, 0)
+    if byte_offset:
+        position = len(text.encode("utf-8", "surrogatepass")[:position].decode("utf-8", "ignore"))
+    position = min(position, len(text))
+    line = text.count("\n", 0, position) + 1
+    column = position - (text.rfind("\n", 0, position) + 1) + 1
+    return f"character #x{exc.character:04x} is not allowed in YAML ({exc.reason})", line, column
 
 
 def _compose(text: str, path: str, code: str) -> tuple[yaml.Node | None, list[Diagnostic]]:
@@ -231,14 +239,8 @@ def _compose(text: str, path: str, code: str) -> tuple[yaml.Node | None, list[Di
         problem = " ".join(str(exc.problem or exc).split())
         return None, [error(code, f"invalid YAML: {problem}", SourceSpan(path, line, col))]
     except yaml.reader.ReaderError as exc:
-        line, col = _reader_place(text, exc.position)
-        return None, [
-            error(
-                code,
-                f"invalid YAML: {' '.join(str(exc.reason).split())} #x{exc.character:04x}",
-                SourceSpan(path, line, col),
-            )
-        ]
+        msg, line, col = reader_problem(exc, text)
+        return None, [error(code, f"invalid YAML: {msg}", SourceSpan(path, line, col))]
     except yaml.YAMLError as exc:
         return None, [error(code, f"invalid YAML: {' '.join(str(exc).split())}", SourceSpan(path, 1, 1))]
     except RecursionError:  # pragma: no cover - MAX_DEPTH keeps the composer well inside the limit

@@ -84,6 +84,7 @@ from yaml.nodes import Node as YamlNode
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import frozen_constructor, paused_gc
 from costbt_dsl.frontends._yaml_fast import NotInSubset, fast_compose
+from costbt_dsl.frontends._yaml_policy import reader_problem
 from costbt_dsl.frontends.includes import LOADING, implicit_tree_count, include_problem, joined_include_path
 from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.sources import remember_source
@@ -756,6 +757,10 @@ def _compose(text: str, path: str, diagnostics: list[Diagnostic], fast: bool = T
             diagnostics.append(error("YAML011", "the document is nested too deeply", SourceSpan(path, line, column)))
             return None
         diagnostics.append(error("YAML001", f"malformed YAML: {problem}", SourceSpan(path, line, column)))
+        return None
+    except yaml.reader.ReaderError as exc:
+        msg, line, column = reader_problem(exc, text, byte_offset=fast and hasattr(yaml, "CSafeLoader"))
+        diagnostics.append(error("YAML001", f"malformed YAML: {msg}", SourceSpan(path, line, column)))
         return None
     except yaml.YAMLError as exc:
         msg = " ".join(str(exc).split())

@@ -110,7 +110,11 @@ def test_read_located(tmp_path: Path) -> None:
         ("a: !!int x\n", "1:4", "'x' is not an integer"),
         ("a: !!bool maybe\n", "1:4", "'maybe' is not true or false"),
         ("a: 1\n---\nb: 2\n", "2:1", "the file holds several YAML documents (---); keep one"),
-        ("a: \x00\n", "1:4", "invalid YAML: special characters are not allowed #x0000"),
+        (
+            "a: \x00\n",
+            "1:4",
+            "invalid YAML: character #x0000 is not allowed in YAML (special characters are not allowed)",
+        ),
     ],
 )
 def test_the_policy_refuses_at_the_place(text: str, where: str, words: str) -> None:

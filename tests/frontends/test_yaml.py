@@ -319,3 +319,14 @@ def test_the_documented_example_reads(tmp_path: Path) -> None:
 def test_every_yaml_code_is_tested() -> None:
     tested = {code for _, code, _, _ in ERRORS} | {"YAML007", "YAML011"}
     assert tested == set(CODES)
+
+
+@pytest.mark.parametrize("fast", ["ascii", "unicode"])
+def test_a_control_character_is_located_without_pyyaml_jargon(fast: str) -> None:
+    """It was reported at 1:1 with 'in "<unicode string>", position 57'."""
+    name = "a\x01b" if fast == "ascii" else "é\x01b"
+    text = f'trees:\n  - ID: M\n    root:\n      AlwaysSuccess: {{name: "{name}"}}\n'
+    _, diagnostics = parse_yaml_string(text, path="c.yaml")
+    (d,) = diagnostics
+    assert (d.code, d.span.line, d.span.column) == ("YAML001", 4, 31)
+    assert d.message == "malformed YAML: character #x0001 is not allowed in YAML (control characters are not allowed)"
