@@ -98,12 +98,15 @@ def _check_number(token: Token) -> Token:
     offset = token.start_pos or 0
     if not (_DECIMAL.match(text) or _HEX.match(text) or _REAL.match(text)):
         raise _Located(_number_text_error(text), offset)
+    shown = text if len(text) <= 30 else f"{text[:27]}... ({len(text)} characters)"
+    if _DECIMAL.match(text) and len(text.lstrip("0")) > 19:  # beyond int64 (and int() refuses 4300 digits)
+        raise _Located(f"integer literal '{shown}' is out of range (int64)", offset)
     value = _number_value(text)
     if isinstance(value, int):
         if value > INT64_MAX:
-            raise _Located(f"integer literal '{text}' is out of range (int64)", offset)
+            raise _Located(f"integer literal '{shown}' is out of range (int64)", offset)
     elif value == float("inf") or (value == 0.0 and _MANTISSA_DIGITS.search(re.split("[eE]", text)[0])):
-        raise _Located(f"real literal '{text}' is out of range (double)", offset)
+        raise _Located(f"real literal '{shown}' is out of range (double)", offset)
     return token
 
 

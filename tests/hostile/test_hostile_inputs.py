@@ -234,6 +234,13 @@ CASES: dict[str, Case] = {
         "COST003",
         ("within ±1e+06",),
     ),
+    "script-literal-5000-digits": Case(
+        {"t.xml": _xml(f'<Script code="x := {BIG}"/>')},
+        ("validate", "{t.xml}"),
+        "t.xml:3:22",
+        "SCR401",
+        ("integer literal '999999999999999999999999999... (5000 characters)' is out of range",),
+    ),
 }
 
 
