@@ -24,6 +24,8 @@ from costbt_dsl.runtime.runner import RunObserver
 from costbt_dsl.runtime.status import STATUS_NAMES
 
 TRACE_VERSION = 1
+#: Integers longer than this (about 4000 decimal digits) are written as a note: Python cannot print them.
+_MAX_INT_BITS = 13_000
 
 
 def _non_finite(value: float) -> str:
@@ -34,8 +36,9 @@ def _non_finite(value: float) -> str:
 def strict_json(value: Any) -> Any:
     """``value`` (made of dicts, lists, tuples and JSON scalars) with every non-finite float as its text.
 
-    Used only when an event holds such a float, which :func:`json.dumps` with ``allow_nan=False``
-    refuses; walks without recursion, so the depth of ``value`` does not matter.
+    Used only when :func:`json.dumps` with ``allow_nan=False`` refuses an event: for such a float, or
+    an integer too long to print (written as a note of its size); walks without recursion, so the
+    depth of ``value`` does not matter.
     """
     root: list[Any] = [value]
     stack: list[tuple[Any, Any]] = [(root, 0)]
@@ -45,6 +48,8 @@ def strict_json(value: Any) -> Any:
         item = parent[key]
         if isinstance(item, float) and not math.isfinite(item):
             parent[key] = _non_finite(float(item))
+        elif isinstance(item, int) and item.bit_length() > _MAX_INT_BITS:  # json.dumps refuses 4300 digits
+            parent[key] = f"an integer of {item.bit_length()} bits"
         elif isinstance(item, dict | list | tuple) and id(item) not in seen:
             seen.add(id(item))
             copy: dict[Any, Any] | list[Any] = dict(item) if isinstance(item, dict) else list(item)

@@ -99,3 +99,8 @@ def test_json_value_and_strict_json_agree() -> None:
     for _ in range(10_000):
         out = out[0]
     assert out == ["inf"]
+
+
+def test_an_integer_too_long_to_print_does_not_stop_the_trace() -> None:
+    lines = _trace(("costs", {"n": 10**5000}))
+    assert _strict(lines[2])["n"] == f"an integer of {(10**5000).bit_length()} bits"  # type: ignore[index]
