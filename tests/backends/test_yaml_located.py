@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from costbt_dsl.diagnostics import DiagnosticError, render_concise
 from costbt_dsl.frontends.yaml_located import TICK_MODES, LocatedYamlReader, is_number, read_located
@@ -176,3 +178,22 @@ def test_read_located_refuses_a_huge_file(tmp_path: Path, monkeypatch: pytest.Mo
     assert [render_concise(d) for d in info.value.diagnostics] == [
         f"{big}:1:1: error[XYZ001]: cannot read the file: the file is too large"
     ]
+
+
+_PIECES = st.sampled_from(
+    ["a", ": ", "\n", "  ", "- ", "[", "]", "{", "}", ", ", "&x ", "*x", "!!python/none ", "!t ", "? ", "---\n"]
+    + [".nan", ".inf", "1e999", "9" * 30, "0x1F", "'q'", '"\\x00"', "~", "yes", "2024-01-01", "#c", "\t", "\x00"]
+)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(_PIECES, max_size=40).map("".join))
+def test_any_text_is_a_value_or_located_one_line_problems(text: str) -> None:
+    """Whatever the text, the reader returns or raises DiagnosticError: one line per problem, in the file."""
+    try:
+        _Values("f.yaml").parse_text(text)
+    except DiagnosticError as exc:
+        assert exc.diagnostics
+        for d in exc.diagnostics:
+            assert d.span.path == "f.yaml" and d.span.line >= 1 and d.span.column >= 1
+            assert "\n" not in d.message and d.code == "XYZ001"
