@@ -778,6 +778,22 @@ def _compose(text: str, path: str, diagnostics: list[Diagnostic], fast: bool = T
     return nodes[0]
 
 
+def _alias_refused(text: str, path: str) -> Diagnostic:
+    """YAML010 at the first alias of ``text``, found in the event stream (no composing, no recursion).
+
+    Composing again with the alias-refusing loader would recurse once per nesting level of what comes
+    before the alias, which is as deep as libyaml allows.
+    """
+    span = SourceSpan(path, 1, 1)
+    for event in yaml.parse(text, Loader=_FAST_LOADER):
+        if isinstance(event, yaml.AliasEvent):
+            mark = event.start_mark
+            span = SourceSpan(path, mark.line + 1, mark.column + 1)
+            break
+    msg = "anchors and aliases (&name, *name) are not supported; write the value out"
+    return error("YAML010", msg, span)
+
+
 def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Document | None, list[Diagnostic]]:
     diagnostics: list[Diagnostic] = []
     reader = _Reader(path, base_dir, diagnostics)
@@ -797,8 +813,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
         return None, diagnostics
     except _AliasMet:
         del diagnostics[:]
-        if _compose(text, path, diagnostics, fast=False) is not None:  # pragma: no cover - it always refuses
-            diagnostics.append(error("YAML010", "anchors and aliases are not supported", SourceSpan(path, 1, 1)))
+        diagnostics.append(_alias_refused(text, path))
         return None, diagnostics
     except RecursionError:
         diagnostics.append(error("YAML011", "the document is nested too deeply to read", SourceSpan(path, 1, 1)))

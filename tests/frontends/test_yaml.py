@@ -330,3 +330,12 @@ def test_a_control_character_is_located_without_pyyaml_jargon(fast: str) -> None
     (d,) = diagnostics
     assert (d.code, d.span.line, d.span.column) == ("YAML001", 4, 31)
     assert d.message == "malformed YAML: character #x0001 is not allowed in YAML (control characters are not allowed)"
+
+
+def test_an_alias_after_deep_nesting_is_located_not_a_recursion_error() -> None:
+    """Re-composing to locate the alias recursed once per level of the 900-deep list before it."""
+    text = "comments_end: " + "[" * 900 + "]" * 900 + "\ntrees:\n  - ID: M\n    root:\n"
+    text += "      AlwaysSuccess: {name: &n x}\ncomments: [*n]\n"
+    _, diagnostics = parse_yaml_string(text, path="a.yaml")
+    (d,) = diagnostics
+    assert (d.code, d.span.line, d.span.column) == ("YAML010", 6, 12), d
