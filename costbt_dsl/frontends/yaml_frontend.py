@@ -788,7 +788,8 @@ def _alias_refused(text: str, path: str) -> Diagnostic:
     for event in yaml.parse(text, Loader=_FAST_LOADER):
         if isinstance(event, yaml.AliasEvent):
             mark = event.start_mark
-            span = SourceSpan(path, mark.line + 1, mark.column + 1)
+            if mark is not None:
+                span = SourceSpan(path, mark.line + 1, mark.column + 1)
             break
     msg = "anchors and aliases (&name, *name) are not supported; write the value out"
     return error("YAML010", msg, span)
