@@ -136,7 +136,8 @@ def _port_attributes(ctx: Context) -> list[Diagnostic]:
                 try:
                     convert(a.value, port.type)
                 except ConversionError as exc:
-                    msg = f'{node.id}.{a.name}="{a.value}" cannot be converted to {port.type}: {exc}'
+                    shown = a.value if len(a.value) <= 40 else f"{a.value[:37]}..."  # a 5000-digit value, say
+                    msg = f'{node.id}.{a.name}="{shown}" cannot be converted to {port.type}: {exc}'
                     if remapped_key(a.name, a.value) is not None:
                         msg += " (remove the spaces around the braces)"
                     out.append(error("PORT203", msg, a.span))

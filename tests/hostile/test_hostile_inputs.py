@@ -275,6 +275,7 @@ def test_hostile_input_is_one_located_error(name: str, tmp_path: Path) -> None:
     assert (got["where"], got["code"]) == (str(tmp_path / case.where), case.code), got.group(0)[:300]
     for word in case.words:
         assert word in got["msg"], got["msg"][:300]
+    assert len(got["msg"]) < 400, got["msg"][:300]  # a long value is shortened, not echoed whole
 
 
 @pytest.mark.parametrize(
