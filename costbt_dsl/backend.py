@@ -16,6 +16,7 @@ from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome
 
 if TYPE_CHECKING:
     from costbt_dsl.api.factory import Factory
+    from costbt_dsl.diagnostics import Diagnostic
     from costbt_dsl.loader import Loaded
 
 ENTRY_POINT_GROUP = "costbt_dsl.backends"
@@ -65,6 +66,16 @@ class Backend(Protocol):
     def leaf_names(self, request: RunRequest) -> set[str]:
         """Leaf names or IDs the backend implements without a node model (dry-run: the scripted ones)."""
         ...
+
+
+def backend_warnings(backend: Backend, loaded: Loaded, request: RunRequest) -> list[Diagnostic]:
+    """What the backend warns about its own input against the document, before the run.
+
+    Optional for a backend: one that defines ``warnings(loaded, request)`` returns diagnostics (the
+    dry-run warns of a script leaf the tree does not have, DRY007). Raises DiagnosticError for bad input.
+    """
+    method = getattr(backend, "warnings", None)
+    return list(method(loaded, request)) if callable(method) else []
 
 
 def backend_factory(backend: Backend, factory: Factory | None = None) -> Factory:

@@ -94,7 +94,7 @@ def run(
         costbt run trees/hello.xml --backend dry-run --script trees/hello.script.yaml --trace out/hello.jsonl
         costbt run my_tree.xml --nodes my_nodes.py --until-done
     """
-    from costbt_dsl.backend import RunRequest, backend_factory, effective_tick_mode
+    from costbt_dsl.backend import RunRequest, backend_factory, backend_warnings, effective_tick_mode
     from costbt_dsl.runtime.runner import RunOptions
 
     check_trace_option(trace)
@@ -114,6 +114,7 @@ def run(
     )
     scripted = guarded(lambda: be.leaf_names(request), fmt)
     loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, factory)
+    diags = [*diags, *guarded(lambda: backend_warnings(be, loaded, request), fmt)]  # a script's unknown leaf
     print_diagnostics(diags, fmt)
     if plots and not trace:  # the plots are drawn from the trace
         trace = os.path.join(plots, "trace.jsonl")

@@ -17,11 +17,14 @@ Problems are located diagnostics (:data:`CODES`) at the offending place of the J
 from __future__ import annotations
 
 import bisect
+import contextlib
 import dataclasses
 import json
+import math
+import sys
 import types
 import typing
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Callable, Collection, Iterator, Mapping
 from functools import cache
 from typing import Any, Literal, Union
 
@@ -29,6 +32,7 @@ import networkx as nx
 
 from costbt_dsl.compile.graph import FORMAT, FORMAT_VERSION, graph_from_loaded, to_node_link
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
+from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
 from costbt_dsl.ir import document as ir_document
 from costbt_dsl.ir import tasks as ir_tasks
 from costbt_dsl.ir.catalogue import Catalogue
@@ -77,6 +81,8 @@ IR_CLASSES: dict[str, type] = {
     )
 }
 _TAG = "$"
+#: The recursion limit while a document is decoded (see :func:`_deeper_recursion`).
+_DECODE_RECURSION = 8000
 #: The node attributes compared with the tree the document expands to.
 _NODE_FIELDS = ("type", "kind", "name", "path", "tree", "subtree", "ports", "scripts")
 
@@ -164,12 +170,15 @@ def _type_name(tp: object) -> str:
 
 
 def _json_name(value: object) -> str:
+    """What a JSON value is, in a message (an integer and another number are told apart)."""
     if value is None:
         return "null"
     if isinstance(value, bool):
         return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
+    if isinstance(value, int):
+        return "an integer"
+    if isinstance(value, float):
+        return "a number" if math.isfinite(value) else f"{json.dumps(value)} (not a JSON number)"
     if isinstance(value, str):
         return "a string"
     if isinstance(value, list):
@@ -182,7 +191,7 @@ _SCALARS: dict[type, tuple[Callable[[object], bool], str]] = {
     type(None): (lambda v: v is None, "null"),
     bool: (lambda v: isinstance(v, bool), "a boolean"),
     int: (lambda v: isinstance(v, int) and not isinstance(v, bool), "an integer"),
-    float: (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool), "a number"),
+    float: (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v), "a number"),
     str: (lambda v: isinstance(v, str), "a string"),
 }
 
@@ -318,7 +327,7 @@ def _field(data: Mapping[str, Any], key: str, kind: type, at: Pointer) -> Any:
 
 def _parse(path: str, text: str) -> tuple[dict[str, Any], ir_document.Document]:
     """The JSON data and the decoded document; ``GraphFormatError`` for anything malformed."""
-    data = json.loads(text)
+    data = loads_located(text)
     if not isinstance(data, dict):
         top = _json_name(data)
         raise GraphFormatError("GRAPH003", f"not a {FORMAT} file: the top level is {top}, not an object", ())
@@ -351,8 +360,25 @@ def _parse(path: str, text: str) -> tuple[dict[str, Any], ir_document.Document]:
             needed = ("id",) if key == "nodes" else ("source", "target", "order")
             for name in needed:
                 _field(item, name, int, (key, i))
-    document = decode_document(attrs["document"], ("graph", "document"))
+    with _deeper_recursion():
+        document = decode_document(attrs["document"], ("graph", "document"))
     return data, document
+
+
+@contextlib.contextmanager
+def _deeper_recursion() -> Iterator[None]:
+    """Room for the decoder's recursion (a few frames per JSON level) over JSON the decoder could read.
+
+    ``json.loads`` succeeded under the normal limit, so the JSON is less than about a thousand
+    levels deep; decoding a tree 256 nodes deep (which the validator accepts) takes some four
+    thousand frames.
+    """
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, _DECODE_RECURSION))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
 
 
 def _compare(data: Mapping[str, Any], graph: nx.DiGraph) -> None:
@@ -433,6 +459,8 @@ def load_graph(
         data, document = _parse(path, text)
     except json.JSONDecodeError as exc:
         return refused(error("GRAPH002", f"not JSON: {exc.msg}", SourceSpan(path, exc.lineno, exc.colno)))
+    except JsonLimit as exc:
+        return refused(error("GRAPH002", f"not JSON costbt can read: {exc}", SourceSpan(path, exc.line, exc.column)))
     except GraphFormatError as bad:
         return refused(error(bad.code, bad.message, _span(path, text, bad.pointer)))
     loaded = load_checked(document, [], allow_unknown, known_leaves, warn_unknown, builtin)

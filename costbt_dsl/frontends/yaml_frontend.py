@@ -84,7 +84,8 @@ from yaml.nodes import Node as YamlNode
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import frozen_constructor, paused_gc
 from costbt_dsl.frontends._yaml_fast import NotInSubset, fast_compose
-from costbt_dsl.frontends.includes import IncludeStack, implicit_tree_count, include_problem, joined_include_path
+from costbt_dsl.frontends._yaml_policy import reader_problem
+from costbt_dsl.frontends.includes import LOADING, implicit_tree_count, include_problem, joined_include_path
 from costbt_dsl.frontends.node_identity import is_explicit_element, node_identity
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
@@ -158,8 +159,8 @@ _make_span = frozen_constructor(SourceSpan)
 _make_node = frozen_constructor(Node)
 _make_attribute = frozen_constructor(Attribute)
 
-#: Real paths of the YAML files being read (outermost first): an include that returns to one is a cycle.
-_LOADING = IncludeStack("costbt_yaml_loading")
+#: The files being read, of every syntax (outermost first): an include that returns to one is a cycle.
+_LOADING = LOADING
 
 
 class _Abort(Exception):
@@ -757,6 +758,10 @@ def _compose(text: str, path: str, diagnostics: list[Diagnostic], fast: bool = T
             return None
         diagnostics.append(error("YAML001", f"malformed YAML: {problem}", SourceSpan(path, line, column)))
         return None
+    except yaml.reader.ReaderError as exc:
+        msg, line, column = reader_problem(exc, text, byte_offset=fast and hasattr(yaml, "CSafeLoader"))
+        diagnostics.append(error("YAML001", f"malformed YAML: {msg}", SourceSpan(path, line, column)))
+        return None
     except yaml.YAMLError as exc:
         msg = " ".join(str(exc).split())
         diagnostics.append(error("YAML001", f"malformed YAML: {msg}", SourceSpan(path, 1, 1)))
@@ -773,6 +778,23 @@ def _compose(text: str, path: str, diagnostics: list[Diagnostic], fast: bool = T
     return nodes[0]
 
 
+def _alias_refused(text: str, path: str) -> Diagnostic:
+    """YAML010 at the first alias of ``text``, found in the event stream (no composing, no recursion).
+
+    Composing again with the alias-refusing loader would recurse once per nesting level of what comes
+    before the alias, which is as deep as libyaml allows.
+    """
+    span = SourceSpan(path, 1, 1)
+    for event in yaml.parse(text, Loader=_FAST_LOADER):
+        if isinstance(event, yaml.AliasEvent):
+            mark = event.start_mark
+            if mark is not None:
+                span = SourceSpan(path, mark.line + 1, mark.column + 1)
+            break
+    msg = "anchors and aliases (&name, *name) are not supported; write the value out"
+    return error("YAML010", msg, span)
+
+
 def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Document | None, list[Diagnostic]]:
     diagnostics: list[Diagnostic] = []
     reader = _Reader(path, base_dir, diagnostics)
@@ -782,7 +804,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
             if root is None:
                 return None, diagnostics
             remember_source(path, text)
-            with _LOADING.loading(real):
+            with _LOADING.loading(real, path):
                 document = reader.document(root)
             # Free the composed graph by reference counting while the collector is still paused, so
             # that its first run afterwards does not scan millions of dead nodes and marks.
@@ -792,8 +814,7 @@ def _parse(text: str, path: str, base_dir: str, real: str | None) -> tuple[Docum
         return None, diagnostics
     except _AliasMet:
         del diagnostics[:]
-        if _compose(text, path, diagnostics, fast=False) is not None:  # pragma: no cover - it always refuses
-            diagnostics.append(error("YAML010", "anchors and aliases are not supported", SourceSpan(path, 1, 1)))
+        diagnostics.append(_alias_refused(text, path))
         return None, diagnostics
     except RecursionError:
         diagnostics.append(error("YAML011", "the document is nested too deeply to read", SourceSpan(path, 1, 1)))
