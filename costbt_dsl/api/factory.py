@@ -24,7 +24,7 @@ import io
 import os
 from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import replace
-from typing import IO, TYPE_CHECKING, Any, TypeVar, overload
+from typing import IO, TYPE_CHECKING, Any, TypeVar, cast, overload
 
 from costbt_dsl.api.registration import Registration, caller_span, registration_for
 from costbt_dsl.api.tree import Tree, node_observers, run_fanout
@@ -344,7 +344,8 @@ class Factory:
         engine = self.build(loaded, clock=clock or WallClock(), blackboard=bb, observers=given)
         owned: list[IO[str]] = []
         if writer is not None and isinstance(trace, str | os.PathLike):
-            owned.append(self._open_trace(os.fspath(trace), writer))
+            inputs = [d.path for d in loaded.document.all_documents()] if loaded.document is not None else []
+            owned.append(self._open_trace(os.fspath(trace), writer, inputs))
         return Tree(engine, loaded, run_fanout(given), owned)
 
     def create_tree_from_text(self, text: str, syntax: str = "xml", *, path: str = "<text>", **options: Any) -> Tree:
@@ -402,21 +403,35 @@ class Factory:
         return loaded
 
     @staticmethod
-    def _open_trace(path: str, writer: object) -> IO[str]:
-        """Open ``path`` (folders made) for ``writer`` and write what it buffered (its ``start`` line)."""
+    def _open_trace(path: str, writer: object, inputs: list[str]) -> IO[str]:
+        """Open ``path`` (folders made) for ``writer`` and write what it buffered (its ``start`` line).
+
+        As the command line opens it (:class:`~costbt_dsl.runtime.trace.TraceFile`): one writer at a
+        time (RUN005), never one of the tree's own files (RUN004); a write that fails (a full disk)
+        raises its OSError, with the file cut back to its last whole line.
+        """
+        from costbt_dsl.runtime.trace import TraceFile, TraceFileError
+
         buffered = writer.stream  # type: ignore[attr-defined]
         folder = os.path.dirname(path)
         try:
             if folder:
                 os.makedirs(folder, exist_ok=True)
-            stream: IO[str] = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by Tree.close
+            stream = TraceFile.open(path, inputs, strict=True)  # closed by Tree.close
         except OSError as exc:
             problem = error("RUN002", f"cannot write the trace: {exc}", SourceSpan(path, 1, 1))
             raise DiagnosticError([problem]) from None
-        stream.write(buffered.getvalue())
-        stream.flush()
+        except TraceFileError as exc:
+            raise DiagnosticError([error(exc.code, exc.message, SourceSpan(path, 1, 1))]) from None
+        try:
+            stream.write(buffered.getvalue())
+            stream.flush()
+        except OSError as exc:
+            stream.close()
+            problem = error("RUN006", f"cannot write the trace: {exc.strerror or exc}", SourceSpan(path, 1, 1))
+            raise DiagnosticError([problem]) from None
         writer.stream = stream  # type: ignore[attr-defined]
-        return stream
+        return cast("IO[str]", stream)
 
     def __repr__(self) -> str:
         return f"<Factory {len(self._registrations)} registered>"

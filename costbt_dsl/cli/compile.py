@@ -18,11 +18,13 @@ from costbt_dsl.cli.common import (
     EXIT_INVALID,
     AllowUnknownOption,
     NodesOption,
+    fail,
     guarded,
     make_factory,
     print_diagnostics,
     usage_error,
 )
+from costbt_dsl.diagnostics import SourceSpan, error
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -58,8 +60,8 @@ def load_tree_graph(
     loaded = factory.load(path, allow_unknown=allow_unknown)
     print_diagnostics([*factory.diagnostics, *loaded.diagnostics])
     if not loaded.ok or loaded.document is None or loaded.main_tree is None:
-        if loaded.ok:  # nothing to draw: no error was reported, so say why
-            sys.stderr.write(f"{path}: error: no main tree to compile\n")
+        if loaded.ok:  # nothing to draw: no error was reported, so say why (located, with its code)
+            fail([error("BLD001", "no main tree to compile: the document defines no tree", SourceSpan(path, 1, 1))])
         raise typer.Exit(EXIT_INVALID)
     doc, main = loaded.document, loaded.main_tree
     graph = guarded(lambda: graph_from_loaded(doc, loaded.catalogue, main))

@@ -22,6 +22,7 @@ from costbt_dsl.cli.common import (
     AllowUnknownOption,
     NodesOption,
     OutputFormat,
+    check_trace_option,
     fail,
     guarded,
     load_backend,
@@ -85,6 +86,7 @@ def serve(
 
     if backend not in SERVE_BACKENDS:
         usage_error(f"costbt serve drives {' or '.join(SERVE_BACKENDS)}, not '{backend}'")
+    check_trace_option(trace)
     from costbt_dsl.backend import backend_factory
 
     be = load_backend(backend)
@@ -103,7 +105,9 @@ def serve(
         usage_error(str(exc))
     with contextlib.ExitStack() as stack:
         stack.callback(sock.close)
-        tee: IO[str] | None = open_trace(stack, trace, fmt) if trace else None
+        inputs = [file, *(f for f in (scenario,) if f), *(nodes or ())]
+        inputs.extend(d.path for d in doc.all_documents())
+        tee: IO[str] | None = open_trace(stack, trace, fmt, inputs) if trace else None
         drawing = draw_tree(graph)
         state = LiveState([t.id for t in doc.task_list()], (), main, backend)
         fanout = TraceFanout(state, tee)

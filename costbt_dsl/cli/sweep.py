@@ -23,6 +23,7 @@ from costbt_dsl.cli.common import (
     print_diagnostics,
 )
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error, has_errors, warning
+from costbt_dsl.runtime.runner import MAX_TICKS
 
 if TYPE_CHECKING:
     from costbt_dsl.sweep.grid import GridAxis
@@ -62,7 +63,10 @@ def sweep(
     backend: Annotated[str, typer.Option("--backend", help="The backend each run uses.")] = "sim",
     script: Annotated[str | None, typer.Option("--script", help="dry-run script (YAML), passed to each run.")] = None,
     ticks: Annotated[
-        int | None, typer.Option("--ticks", min=1, help="Root tick calls per run (default: until done).")
+        int | None,
+        typer.Option(
+            "--ticks", min=1, max=MAX_TICKS, help="Root tick calls per run (default: until done; at most 1,000,000)."
+        ),
     ] = None,
     allow_unknown: AllowUnknownOption = False,
     nodes: NodesOption = None,

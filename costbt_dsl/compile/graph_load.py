@@ -33,6 +33,7 @@ import networkx as nx
 from costbt_dsl.compile.graph import FORMAT, FORMAT_VERSION, graph_from_loaded, to_node_link
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
 from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
+from costbt_dsl.frontends.text_input import read_regular_text
 from costbt_dsl.ir import document as ir_document
 from costbt_dsl.ir import tasks as ir_tasks
 from costbt_dsl.ir.catalogue import Catalogue
@@ -449,12 +450,9 @@ def load_graph(
     def refused(diag: Diagnostic) -> Loaded:
         return Loaded(None, builtin, None, [diag], False)
 
-    try:
-        with open(path, encoding="utf-8") as stream:
-            text = stream.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        return refused(error("GRAPH001", f"cannot read the graph file: {reason}", SourceSpan(path, 1, 1)))
+    text, problem = read_regular_text(path)
+    if text is None:
+        return refused(error("GRAPH001", f"cannot read the graph file: {problem}", SourceSpan(path, 1, 1)))
     try:
         data, document = _parse(path, text)
     except json.JSONDecodeError as exc:

@@ -301,11 +301,16 @@ def parse_niosh_tables(data: dict[str, Any], where: str = "niosh tables") -> Nio
 
 
 def _read_json(path: str | Path) -> dict[str, Any]:
+    from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
+    from costbt_dsl.frontends.text_input import read_regular_text
+
+    text, problem = read_regular_text(str(path))
+    if text is None:
+        raise TableError(f"{path}: cannot read it: {problem}")
     try:
-        with open(path, encoding="utf-8") as f:
-            data = json.load(f)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise TableError(f"{path}: {exc}") from None
+        data = loads_located(text)
+    except (json.JSONDecodeError, JsonLimit) as exc:
+        raise TableError(f"{path}: not JSON costbt can read: {exc}") from None
     if not isinstance(data, dict):
         raise TableError(f"{path}: expected a JSON object")
     return data

@@ -32,11 +32,11 @@ _CBT_EXTENSIONS = frozenset({".cbt"})
 
 
 def _looks_like_xml(path: str) -> tuple[bool, str | None]:
-    try:
-        with open(path, "rb") as f:
-            head = f.read(4096)
-    except OSError as exc:
-        return False, exc.strerror or str(exc)
+    from costbt_dsl.frontends.text_input import read_regular_file
+
+    head, problem = read_regular_file(path, 4096)
+    if head is None:
+        return False, problem
     head = head.removeprefix(b"\xef\xbb\xbf").lstrip()
     return head.startswith(b"<"), None
 

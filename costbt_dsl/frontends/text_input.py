@@ -8,6 +8,7 @@ unexpected exception as one ``INT001`` line instead of a traceback.
 from __future__ import annotations
 
 import os
+import stat
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -22,6 +23,8 @@ __all__ = [
     "internal_error",
     "parse_file_with",
     "parse_text_with",
+    "read_regular_file",
+    "read_regular_text",
     "read_text_file",
 ]
 
@@ -60,13 +63,52 @@ def decode_text(text: str | bytes, path: str, codes: InputCodes) -> tuple[str | 
     return text, []
 
 
+def read_regular_file(path: str, limit: int = MAX_INPUT_BYTES + 1) -> tuple[bytes | None, str | None]:
+    """Up to ``limit`` bytes of the regular file ``path``, or None and why not, in words.
+
+    Every front end reads its files (and their includes) through this: the file is opened without
+    blocking and checked with ``fstat`` first, so a FIFO (which would block for ever) or a device
+    (``/dev/zero``, read for ever) is refused as "not a regular file" instead.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except (OSError, ValueError) as exc:
+        return None, (exc.strerror if isinstance(exc, OSError) else None) or str(exc)
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None, "not a regular file"
+        with os.fdopen(fd, "rb") as f:
+            fd = -1  # the file object closes it from here
+            return f.read(limit), None
+    except OSError as exc:
+        return None, exc.strerror or str(exc)
+    finally:
+        if fd >= 0:
+            os.close(fd)
+
+
+def read_regular_text(path: str) -> tuple[str | None, str | None]:
+    """The UTF-8 text of the regular file ``path`` (at most :data:`MAX_INPUT_BYTES`), or None and why not.
+
+    For every other file costbt reads (scripts, scenarios, traces, graph.json, tables): the same
+    checks as :func:`read_regular_file`, then the size limit and strict UTF-8 decoding.
+    """
+    data, problem = read_regular_file(path)
+    if data is None:
+        return None, problem
+    if len(data) > MAX_INPUT_BYTES:
+        return None, f"the file is larger than {MAX_INPUT_BYTES // (1024 * 1024)} MB"
+    try:
+        return data.decode("utf-8"), None
+    except UnicodeDecodeError as exc:
+        return None, f"not UTF-8 text (byte {exc.start})"
+
+
 def read_text_file(path: str, codes: InputCodes) -> tuple[str | None, list[Diagnostic]]:
     """The content of the file ``path`` as text, or None and the problem (``SRC001`` when it cannot be opened)."""
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_INPUT_BYTES + 1)
-    except OSError as exc:
-        return None, [error("SRC001", f"cannot read file: {exc.strerror or exc}", SourceSpan(path, 1, 1))]
+    data, problem = read_regular_file(path)
+    if data is None:
+        return None, [error("SRC001", f"cannot read file: {problem}", SourceSpan(path, 1, 1))]
     if len(data) > MAX_INPUT_BYTES:
         return None, _too_large(path, codes)
     return _decode(data, path, codes)

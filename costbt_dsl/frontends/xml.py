@@ -16,7 +16,6 @@ through files of other syntaxes), and a file reached twice is read once. An incl
 from __future__ import annotations
 
 import os
-import stat
 
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.frontends._construct import paused_gc
@@ -24,42 +23,15 @@ from costbt_dsl.frontends._xmlbuild import DocumentBuilder, Session
 from costbt_dsl.frontends._xmlsafe import MAX_INPUT_BYTES, parse_bytes
 from costbt_dsl.frontends.includes import LOADING, cycle_message
 from costbt_dsl.frontends.sources import remember_source
-from costbt_dsl.frontends.text_input import internal_error
+from costbt_dsl.frontends.text_input import internal_error, read_regular_file
 from costbt_dsl.ir.document import Document
 
 __all__ = ["parse_xml_file", "parse_xml_string"]
 
 
 def _read(path: str) -> tuple[bytes | None, str | None]:
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_INPUT_BYTES + 1)
-    except OSError as exc:
-        return None, exc.strerror or str(exc)
-    return data, None
-
-
-def _read_include(path: str) -> tuple[bytes | None, str | None]:
-    """:func:`_read` for an included file, which must be a regular file (as the YAML and DSL front ends require).
-
-    The file is opened without blocking and checked with ``fstat`` before it is read: an
-    ``<include path>`` naming a FIFO blocked the load for ever, and one naming a device read it.
-    """
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
-    except OSError as exc:
-        return None, exc.strerror or str(exc)
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            return None, "not a regular file"
-        with os.fdopen(fd, "rb") as f:
-            fd = -1  # the file object closes it from here
-            return f.read(MAX_INPUT_BYTES + 1), None
-    except OSError as exc:
-        return None, exc.strerror or str(exc)
-    finally:
-        if fd >= 0:
-            os.close(fd)
+    """The file's bytes (a regular file only: :func:`~costbt_dsl.frontends.text_input.read_regular_file`)."""
+    return read_regular_file(path, MAX_INPUT_BYTES + 1)
 
 
 def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | None) -> Document | None:
@@ -102,7 +74,7 @@ def _load_include(session: Session, joined: str, span: SourceSpan) -> Document |
         session.diagnostics.extend(diagnostics)
         session.loaded[real] = other
         return other
-    data, problem = _read_include(joined)
+    data, problem = _read(joined)
     if data is None:
         msg = f"cannot read included file '{joined}' ({problem}); the path is relative to the including file"
         session.report(error("XML021", msg, span))

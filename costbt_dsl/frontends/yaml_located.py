@@ -15,7 +15,6 @@ integers; each refusal is one located diagnostic with the format's "cannot be re
 from __future__ import annotations
 
 import math
-import os
 from abc import ABC, abstractmethod
 from typing import Generic, TypeGuard, TypeVar
 
@@ -23,7 +22,7 @@ import yaml
 
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
 from costbt_dsl.frontends._yaml_policy import ComposedYaml, compose_checked
-from costbt_dsl.frontends.text_input import MAX_INPUT_BYTES
+from costbt_dsl.frontends.text_input import read_regular_text
 
 __all__ = ["TICK_MODES", "LocatedYamlReader", "is_number", "read_located"]
 
@@ -105,10 +104,7 @@ def read_located(path: str, code: str, what: str) -> str:
         DiagnosticError: ``code`` at ``path:1:1``, "cannot read ``what``: …", when the file cannot be
             read, is not UTF-8 or is larger than :data:`~costbt_dsl.frontends.text_input.MAX_INPUT_BYTES`.
     """
-    try:
-        if os.path.getsize(path) > MAX_INPUT_BYTES:
-            raise DiagnosticError([error(code, f"cannot read {what}: the file is too large", SourceSpan(path, 1, 1))])
-        with open(path, encoding="utf-8") as f:
-            return f.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DiagnosticError([error(code, f"cannot read {what}: {exc}", SourceSpan(path, 1, 1))]) from None
+    text, problem = read_regular_text(path)
+    if text is None:
+        raise DiagnosticError([error(code, f"cannot read {what}: {problem}", SourceSpan(path, 1, 1))])
+    return text

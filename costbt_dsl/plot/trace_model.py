@@ -34,6 +34,7 @@ from typing import Any
 
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
 from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
+from costbt_dsl.frontends.text_input import read_regular_text
 
 __all__ = [
     "CODES",
@@ -601,10 +602,7 @@ def read_trace(path: str) -> Trace:
     Raises:
         DiagnosticError: the file cannot be read (``TRACE001``) or is malformed (see :func:`parse_trace`).
     """
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise DiagnosticError([error("TRACE001", f"cannot read the trace: {reason}", SourceSpan(path, 1, 1))]) from None
+    text, problem = read_regular_text(path)
+    if text is None:
+        raise DiagnosticError([error("TRACE001", f"cannot read the trace: {problem}", SourceSpan(path, 1, 1))])
     return parse_trace(text.splitlines(), path)

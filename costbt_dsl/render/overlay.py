@@ -28,6 +28,7 @@ import networkx as nx
 
 from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
 from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
+from costbt_dsl.frontends.text_input import read_regular_text
 
 __all__ = ["CODES", "Overlay", "read_overlay"]
 
@@ -57,12 +58,10 @@ def _fail(code: str, message: str, path: str, line: int, column: int = 1) -> Dia
 
 def _events(path: str) -> list[tuple[int, dict[str, object]]]:
     """The trace's events with their line numbers."""
-    try:
-        with open(path, encoding="utf-8") as stream:
-            lines = stream.read().splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise _fail("OVL001", f"cannot read the trace: {reason}", path, 1) from None
+    text, problem = read_regular_text(path)
+    if text is None:
+        raise _fail("OVL001", f"cannot read the trace: {problem}", path, 1)
+    lines = text.splitlines()
     out: list[tuple[int, dict[str, object]]] = []
     for number, text in enumerate(lines, 1):
         if not text.strip():

@@ -315,3 +315,28 @@ def test_sweep_takes_nodes_and_reports_a_broken_package(tmp_path: Path) -> None:
         text=True,
     )
     assert r.returncode == 1 and "error[NODE001]" in r.stderr and "no robot" in r.stderr, r.stderr
+
+
+def test_the_apis_trace_file_is_guarded_as_the_commands_is(tmp_path: Path) -> None:
+    """Issue 13, item 19 in the library: one writer per trace, never the tree's own file, a full disk said."""
+    from costbt_dsl import DiagnosticError, Factory
+
+    tree_file = tmp_path / "t.xml"
+    tree_file.write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree></root>', encoding="utf-8"
+    )
+    factory = Factory()
+    first = factory.create_tree(str(tree_file), trace=tmp_path / "run.jsonl")
+    try:
+        with pytest.raises(DiagnosticError) as locked:
+            factory.create_tree(str(tree_file), trace=tmp_path / "run.jsonl")
+        assert [d.code for d in locked.value.diagnostics] == ["RUN005"]
+    finally:
+        first.close()
+    with pytest.raises(DiagnosticError) as clash:
+        factory.create_tree(str(tree_file), trace=tree_file)
+    assert [d.code for d in clash.value.diagnostics] == ["RUN004"]
+    assert "AlwaysSuccess" in tree_file.read_text(encoding="utf-8")
+    with pytest.raises(DiagnosticError) as full:
+        factory.create_tree(str(tree_file), trace="/dev/full")
+    assert [d.code for d in full.value.diagnostics] == ["RUN006"]

@@ -178,17 +178,18 @@ def test_a_bad_scenario_is_one_located_line_and_exit_1(tmp_path: Path, scenario:
     [
         ("duration: 1.0e+300\n", "SIM009", (1, 11)),
         ("period: 0.00001\n", "SIM009", (1, 9)),  # 30 million root ticks
+        ("period: 5.0e-324\n", "SIM009", (1, 9)),  # duration / period overflows: was an OverflowError (exit 70)
         ("duration: 86400\nperiod: 0.01\n", "SIM009", (2, 9)),
-        ("period: .inf\n", "SIM003", (1, 9)),
-        ("noise: .nan\n", "SIM003", (1, 8)),
+        ("period: .inf\n", "SIM001", (1, 9)),
+        ("noise: .nan\n", "SIM001", (1, 8)),
         ("noise: 1.0e+300\n", "SIM009", (1, 8)),
-        ("seed: 100000000000000000000\n", "SIM009", (1, 7)),
+        ("seed: 100000000000000000000\n", "SIM001", (1, 7)),
         ("robot: {speed: 1.0e+300}\n", "SIM009", (1, 16)),
         ("robot: {pick_time: 1.0e+300}\n", "SIM009", (1, 20)),
-        ("robot: {place_time: -.inf}\n", "SIM003", (1, 21)),
+        ("robot: {place_time: -.inf}\n", "SIM001", (1, 21)),
         ("robot: {reach: 1.0e+5}\n", "SIM009", (1, 16)),
         ("box: [0, 0, -1.0e+308]\n", "SIM009", (1, 13)),
-        ("locations: {home: [0, .inf, 0]}\n", "SIM003", (1, 23)),
+        ("locations: {home: [0, .inf, 0]}\n", "SIM001", (1, 23)),
         ("locations: {home: [20000, 0, 0]}\n", "SIM009", (1, 20)),
         ("tasks: {rotor: {position: [0, 1.0e+308, 0]}}\n", "SIM009", (1, 31)),
         ("workers:\n  - {id: w, speed: 1.0e+9}\n", "SIM009", (2, 20)),
@@ -198,7 +199,7 @@ def test_a_bad_scenario_is_one_located_line_and_exit_1(tmp_path: Path, scenario:
         ("workers:\n  - {id: w, presence: [[0, 1.0e+300]]}\n", "SIM009", (2, 28)),
         ("workers:\n  - {id: w, enters_at: [1.0e+308, 0, 0]}\n", "SIM009", (2, 25)),
         ("workers:\n  - {id: w, intentions: [{at: 1.0e+300, claim: rotor}]}\n", "SIM009", (2, 31)),
-        ("blackboard: {w: [1, .inf]}\n", "SIM003", (1, 21)),
+        ("blackboard: {w: [1, .inf]}\n", "SIM001", (1, 21)),
     ],
 )
 def test_every_number_is_finite_and_in_range(text: str, code: str, where: tuple[int, int]) -> None:

@@ -226,11 +226,10 @@ def test_ticks_past_the_maximum_are_refused(tmp_path: Path) -> None:
 
 def test_a_dry_run_script_asking_past_the_maximum_ticks_is_a_located_error(tmp_path: Path) -> None:
     script = tmp_path / "many.yaml"
-    script.write_text(HELLO_SCRIPT.read_text() + "ticks: 100000000000000000000\n")
+    script.write_text(HELLO_SCRIPT.read_text() + "ticks: 1000000000000\n")  # (past 64 bits the YAML reader refuses it)
     r = costbt("run", str(HELLO), "--script", str(script))
     assert r.returncode == 1
     line = len(HELLO_SCRIPT.read_text().splitlines()) + 1
     assert r.stderr.splitlines() == [
-        f"{script}:{line}:8: error[DRY006]: ticks is 100,000,000,000,000,000,000; a run makes at most 1,000,000 "
-        "root tick calls"
+        f"{script}:{line}:8: error[DRY006]: ticks is 1,000,000,000,000; a run makes at most 1,000,000 root tick calls"
     ]

@@ -120,7 +120,7 @@ def test_a_signal_halts_the_tree_and_ends_the_trace(tmp_path: Path, backend: str
     tree = tmp_path / "forever.xml"
     tree.write_text(FOREVER, encoding="utf-8")
     trace = tmp_path / "run.jsonl"
-    proc = _start([str(tree), "--backend", backend, "--ticks", "100000000"], trace)
+    proc = _start([str(tree), "--backend", backend, "--ticks", "1000000"], trace)
     proc.send_signal(sig)
     events = _assert_clean_stop(proc, trace, sig)
     halted = {e["node"] for e in events if e["event"] == "halt"}
@@ -133,7 +133,7 @@ def test_a_users_running_node_is_halted_before_the_process_exits(tmp_path: Path)
     tree.write_text(HOLD, encoding="utf-8")
     trace, marker = tmp_path / "run.jsonl", tmp_path / "halted.txt"
     proc = _start(
-        [str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "100000000"],
+        [str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "1000000"],
         trace,
         {"HALT_FILE": str(marker)},
     )
@@ -148,7 +148,7 @@ def test_a_second_signal_does_not_cut_the_halt_short(tmp_path: Path) -> None:
     tree.write_text(HOLD, encoding="utf-8")
     trace, marker = tmp_path / "run.jsonl", tmp_path / "halted.txt"
     proc = _start(
-        [str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "100000000"],
+        [str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "1000000"],
         trace,
         {"HALT_FILE": str(marker), "HALT_SECONDS": "1.5"},
     )
@@ -163,7 +163,7 @@ def test_ctrl_c_while_the_command_starts_is_one_line_not_a_traceback(tmp_path: P
     tree = tmp_path / "forever.xml"
     tree.write_text(FOREVER, encoding="utf-8")
     proc = subprocess.Popen(
-        [COSTBT, "run", str(tree), "--ticks", "100000000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [COSTBT, "run", str(tree), "--ticks", "1000000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     time.sleep(0.25)  # the interpreter is up and importing costbt's commands
     proc.send_signal(signal.SIGINT)

@@ -241,3 +241,28 @@ def test_help_has_an_example() -> None:
     assert "Example:" in result.output and "costbt serve trees/paper/experiment.xml" in result.output
     for option in ("--backend", "--scenario", "--host", "--port", "--speed", "--trace"):
         assert option in result.output
+
+
+def test_an_empty_trace_or_one_naming_an_input_is_refused(tmp_path: Path) -> None:
+    """``--trace ''`` wrote nothing, silently; ``--trace`` naming the scenario overwrote it."""
+    scenario = tmp_path / "cell.scenario.yaml"
+    scenario.write_text(SCENARIO.read_text("utf-8"), "utf-8")
+    before = scenario.read_bytes()
+    empty = subprocess.run(
+        [sys.executable, "-c", PROGRAM, str(EXPERIMENT), "--scenario", str(scenario), "--trace", ""],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert empty.returncode == 2 and "--trace needs a file name" in empty.stderr, empty.stderr
+    clash = subprocess.run(
+        [sys.executable, "-c", PROGRAM, str(EXPERIMENT), "--scenario", str(scenario), "--trace", str(scenario)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert clash.returncode == 1, clash.stdout + clash.stderr
+    assert f"{scenario}:1:1: error[RUN004]" in clash.stderr and "Traceback" not in clash.stderr
+    assert scenario.read_bytes() == before

@@ -188,6 +188,20 @@ CASES: dict[str, Case] = {
     "cbt-root-line-only-run": Case(
         {"t.cbt": 'root BTCPP_format="4"\n'}, ("run", "{t.cbt}"), "t.cbt:1:1", "BLD001", ("defines no tree",)
     ),
+    "cbt-root-line-only-compile": Case(
+        {"t.cbt": 'root BTCPP_format="4"\n'},
+        ("compile", "{t.cbt}", "-o", "{out.dir}"),
+        "t.cbt:1:1",
+        "BLD001",
+        ("no main tree to compile",),
+    ),
+    "xml-no-tree-diagram": Case(
+        {"t.xml": '<root BTCPP_format="4"/>\n'},
+        ("diagram", "{t.xml}", "-o", "{out.svg}"),
+        "t.xml:1:1",
+        "BLD001",
+        ("defines no tree",),
+    ),
     "xml-no-tree-run": Case(
         {"t.xml": '<root BTCPP_format="4"/>\n'}, ("run", "{t.xml}"), "t.xml:1:1", "BLD001", ("defines no tree",)
     ),

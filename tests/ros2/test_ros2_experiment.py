@@ -85,7 +85,7 @@ def test_robot_process_user_errors_are_located_lines(tmp_path: Path, domain: int
     done = _robot_cli("--tree", str(TREE), "--scenario", str(missing))
     assert done.returncode == 1
     assert done.stderr.splitlines() == [
-        f"{missing}:1:1: error[SIM001]: cannot read scenario: [Errno 2] No such file or directory: '{missing}'"
+        f"{missing}:1:1: error[SIM001]: cannot read scenario: No such file or directory"
     ]
     bad_domain = {**os.environ, "ROS_DOMAIN_ID": "lab"}
     done = _robot_cli("--tree", str(TREE), "--scenario", str(SCENARIO), env=bad_domain)

@@ -262,3 +262,9 @@ def test_failures_alike_share_a_line_and_others_keep_their_own() -> None:
         "s.yaml:4:2: error[SWEEP006]: 7 points (0, 1, 2, 3, 4, …): SIM004: bad",
         "t.xml:1:1: error[SWEEP006]: point 7 (eta=7 seed=0): a node raised at tick 3: boom",
     ]
+
+
+def test_ticks_past_the_maximum_are_a_usage_error(app: typer.Typer, tmp_path: Path) -> None:
+    """``--ticks 10**20`` ran (nearly) for ever; a run makes at most 1,000,000 root tick calls."""
+    r = runner.invoke(app, ["sweep", *dry("--grid", "rho=0,1", "--ticks", str(10**20), "-o", str(tmp_path))])
+    assert r.exit_code == 2 and "less than or equal to 1000000" in r.stderr, r.stderr

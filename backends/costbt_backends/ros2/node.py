@@ -205,6 +205,7 @@ class Subscription:
         ros_type: str,
         callback: Callable[[Any], None],
         profile: ros_qos.Profile,
+        ignore_own: bool = False,
     ) -> None:
         """Create the reader (use :meth:`Ros2Node.subscription`)."""
         self.name = name
@@ -216,8 +217,11 @@ class Subscription:
         self.dropped = 0
         self.received = 0
         topic = node.topic(topic_name(name), ros_type, profile)
+        qos = profile.to_dds()
+        if ignore_own:  # this participant's own writers are not delivered here (nor waited on: see subscription)
+            qos = qos + Qos(Policy.IgnoreLocal.Participant)
         self._reader: DataReader[RawSample] = DataReader(
-            node.participant, topic, qos=profile.to_dds(), listener=Listener(on_data_available=self._on_data)
+            node.participant, topic, qos=qos, listener=Listener(on_data_available=self._on_data)
         )
         node.own(self._reader)
         # Historical samples (transient-local writers in this process) can arrive while the reader is
@@ -555,9 +559,16 @@ class Ros2Node:
         ros_type: str,
         callback: Callable[[Any], None],
         profile: ros_qos.Profile = ros_qos.DEFAULT,
+        ignore_own: bool = False,
     ) -> Subscription:
-        """A subscription to ``ros_type`` on topic ``name``; ``callback(message)`` per valid sample."""
-        return Subscription(self, name, ros_type, callback, profile)
+        """A subscription to ``ros_type`` on topic ``name``; ``callback(message)`` per valid sample.
+
+        ``ignore_own``: samples this node publishes on the same topic are not delivered to it. A node
+        that both publishes and subscribes a topic should set it: a local delivery runs the reader's
+        listener in the writing thread, and a write racing a listener already running for a remote
+        sample deadlocked the robot process in ``DataWriter.write``.
+        """
+        return Subscription(self, name, ros_type, callback, profile, ignore_own)
 
     def client(self, name: str, request_type: str, response_type: str) -> ServiceClient:
         """A client of service ``name``."""

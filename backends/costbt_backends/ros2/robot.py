@@ -29,7 +29,6 @@ goals are aborted). Every task event of the cell is printed as a line ``<virtual
 from __future__ import annotations
 
 import argparse
-import collections
 import queue
 import signal
 import sys
@@ -100,8 +99,6 @@ class RobotProcess:
         self._active: list[_Ticket] = []
         self._events: list[tuple[str, str, str]] = []  # (task, agent, phase) from the cell's sink
         self._claims_heard: queue.SimpleQueue[tuple[str, str]] = queue.SimpleQueue()  # (worker, task)
-        self._own_claims: collections.Counter[tuple[str, str]] = collections.Counter()  # published, not heard back
-        self._own_lock = threading.Lock()
         cell.sink = self._on_cell_event
         self.present = node.publisher(HUMAN_PRESENT, "std_msgs/msg/Bool", ros_qos.SENSOR_DATA)
         self.human_pose = node.publisher(HUMAN_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
@@ -109,19 +106,19 @@ class RobotProcess:
         self.intentions = node.publisher(HUMAN_INTENTION, "costbt_interfaces/msg/HumanIntention", ros_qos.DEFAULT)
         self.server = ActionServer(node, action, self.types.execute_task, self._execute, accept=self._accept)
         self.claims = node.subscription(
-            HUMAN_INTENTION, "costbt_interfaces/msg/HumanIntention", self._on_intention, ros_qos.DEFAULT
+            HUMAN_INTENTION,
+            "costbt_interfaces/msg/HumanIntention",
+            self._on_intention,
+            ros_qos.DEFAULT,
+            ignore_own=True,
         )
 
     def _on_intention(self, message: Any) -> None:
-        """Cyclone's thread: queue another node's CLAIM for the stepping thread (skip this process's own)."""
+        """Cyclone's thread: queue another node's CLAIM for the stepping thread (this process's own are not
+        delivered: the subscription ignores its own participant's samples)."""
         if int(message.intention) != Intention.CLAIM:
             return
-        key = (str(message.worker_id), str(message.task_id))
-        with self._own_lock:
-            if self._own_claims[key] > 0:
-                self._own_claims[key] -= 1
-                return
-        self._claims_heard.put(key)
+        self._claims_heard.put((str(message.worker_id), str(message.task_id)))
 
     # --- goals (executor threads)
 
@@ -210,9 +207,6 @@ class RobotProcess:
             code = _PHASES.get(phase)
             if code is None:
                 continue
-            if code == Intention.CLAIM:
-                with self._own_lock:
-                    self._own_claims[(agent, task)] += 1
             self.intentions.publish(
                 types.message(
                     "costbt_interfaces/msg/HumanIntention",

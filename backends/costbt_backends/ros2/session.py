@@ -17,9 +17,9 @@ paces the ticks (the web server's ticker does).
 
 A claim is not applied to the tree directly: :meth:`Ros2Session.publish_claim` publishes it as a
 ``costbt_interfaces/msg/HumanIntention`` (``CLAIM``, reliable) on ``/costbt/human/intention``,
-where the session's own world reader hears it exactly as it hears a claim from any other ROS node
-(and where the robot hears it too). The next tick waits, boundedly, for a published claim to come
-back through the reader, so a claim from the page takes effect at the next tick as on the sim.
+where the robot hears it, and recorded in the session's own world reader as an intention heard
+(:meth:`~costbt_backends.ros2.world.WorldState.record_own`; the reader ignores this process's
+samples), so a claim from the page takes effect at the next tick as on the sim.
 
 The trace's ``task`` events are the intentions the world reader heard, in their order (the
 workers' and the robot's own: :class:`~costbt_backends.ros2.feed.WorldFeed`, as in ``costbt run``);
@@ -31,7 +31,6 @@ its log.
 from __future__ import annotations
 
 import threading
-import time
 from typing import TYPE_CHECKING, Any
 
 from costbt_backends.ros2 import qos as ros_qos
@@ -48,10 +47,8 @@ if TYPE_CHECKING:
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
 
-__all__ = ["CLAIM_ECHO_BOUND", "UNKNOWN_DONER", "Ros2Session", "intention_events"]
+__all__ = ["UNKNOWN_DONER", "Ros2Session", "intention_events"]
 
-#: The longest a tick waits (s) for a claim this session published to come back through its reader.
-CLAIM_ECHO_BOUND = 0.5
 #: The ``agent`` of a ``done`` event for a task nobody was seen holding.
 UNKNOWN_DONER = "human"
 
@@ -115,7 +112,6 @@ class Ros2Session:
         self.error: NodeRuntimeError | None = None
         self.intentions = intentions
         self._lock = threading.Lock()
-        self._awaiting: list[tuple[str, str]] = []  # (task, worker) published, not yet heard back
         self._closed = False
         if observer is not None:
             tree.ctx.events = observer.on_event
@@ -159,9 +155,9 @@ class Ros2Session:
         message = types.message(
             HUMAN_INTENTION_TYPE, stamp=stamp_now(types), worker_id=worker, task_id=task, intention=Intention.CLAIM
         )
-        with self._lock:
-            self._awaiting.append((task, worker))
-        self.intentions.publish(message)
+        with self._lock:  # published and recorded in one order, whichever thread calls
+            self.intentions.publish(message)
+            self.world.record_own(message)
 
     # -- stepping (the ticking thread) ----------------------------------------------------------
     @property
@@ -185,27 +181,8 @@ class Ros2Session:
         return self.status
 
     def _world_now(self, _k: int = 0) -> None:
-        """Take the world (after the claims published so far came back), report its events, write it."""
-        self._await_claims()
+        """Take the world (with the claims published so far), report its events, write it."""
         self.feed.update()
-
-    def _await_claims(self) -> None:
-        """Wait up to :data:`CLAIM_ECHO_BOUND` s for the claims published since the last tick to be heard."""
-        with self._lock:
-            awaiting, self._awaiting = self._awaiting, []
-        if not awaiting:
-            return
-        deadline = time.monotonic() + CLAIM_ECHO_BOUND
-        while True:
-            version = self.world.version()
-            snap = self.world.snapshot()
-            if all(snap.task_claims.get(t) == w or t in snap.tasks_done for t, w in awaiting):
-                return
-            left = deadline - time.monotonic()
-            if left <= 0:
-                self.node.warn(f"{HUMAN_INTENTION}: a published claim was not heard back within {CLAIM_ECHO_BOUND} s")
-                return
-            self.world.wait_for_update(version, left)
 
     def _stop(self, exc: NodeRuntimeError, k: int) -> None:
         self.error = exc

@@ -124,7 +124,11 @@ class WorldState:
             node.subscription(HUMAN_PRESENT, BOOL, self._on_present, ros_qos.SENSOR_DATA),
             node.subscription(HUMAN_POSE, POSE_STAMPED, self._on_human_pose, ros_qos.SENSOR_DATA),
             node.subscription(ROBOT_POSE, POSE_STAMPED, self._on_robot_pose, ros_qos.SENSOR_DATA),
-            node.subscription(HUMAN_INTENTION, HUMAN_INTENTION_TYPE, self._on_intention, ros_qos.DEFAULT),
+            # ignore_own: what this process publishes there it records itself (record_own), never
+            # through a local delivery (a write racing the reader's listener deadlocked: Ros2Node.subscription)
+            node.subscription(
+                HUMAN_INTENTION, HUMAN_INTENTION_TYPE, self._on_intention, ros_qos.DEFAULT, ignore_own=True
+            ),
         ]
         for name, ros_type in (
             (HUMAN_PRESENT, BOOL),
@@ -190,6 +194,10 @@ class WorldState:
         with self._lock:
             self._robot = position
             self._bump()
+
+    def record_own(self, message: Any) -> None:
+        """An intention this process published: recorded as if heard (its own samples are not delivered)."""
+        self._on_intention(message)
 
     def _on_intention(self, message: Any) -> None:
         task, worker, code = str(message.task_id), str(message.worker_id), int(message.intention)

@@ -420,11 +420,12 @@ class _Parser(LocatedYamlReader[Scenario]):
         if "period" in by_key:
             period = self.number(by_key["period"], "period", "time", positive=True)
             if period is not None and end < math.inf:
-                ticks = math.floor(duration / period + 1e-9) + 1
-                if ticks - 1 > LIMITS["ticks"]:
+                ratio = duration / period  # may be inf (period 5e-324): compared before any rounding
+                if ratio > LIMITS["ticks"]:
+                    many = f"{math.floor(ratio + 1e-9)}" if math.isfinite(ratio) else "beyond counting"
                     self.err(
                         "SIM009",
-                        f"duration / period is {ticks - 1} root ticks, more than {int(LIMITS['ticks'])}:"
+                        f"duration / period is {many} root ticks, more than {int(LIMITS['ticks'])}:"
                         " lengthen the period or shorten the duration",
                         by_key["period"],
                     )
