@@ -28,7 +28,7 @@ CODES: dict[str, str] = {
     "run-over": "the run has ended; nothing can be claimed, given back or switched (409)",
     "not-present": "the worker is not in the cell: a claim needs them in it (409)",
     "not-holder": "the worker does not hold the task they try to give back (409)",
-    "release-unsupported": "the backend cannot give a claim back from the page (ros2) (409)",
+    "release-unsupported": "the backend cannot give a claim back from the page (409)",
     "presence-read-only": "the backend reads presence from the robot's sensors; the page cannot switch it (409)",
     "rate-limited": "too many claims, presence changes or refused requests from this client; retry after"
     " the Retry-After seconds (429)",

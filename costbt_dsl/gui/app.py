@@ -365,7 +365,7 @@ _REFUSALS: dict[str, str] = {
     "run-over": "the run has ended: nothing more will happen in it",
     "not-present": '{worker} is not in the cell: switch on "I\'m in the cell" before taking a task',
     "not-holder": "{worker} does not hold {task!r}",
-    "release-unsupported": "on ros2 a claim cannot be given back from the page: the robot's worker keeps it",
+    "release-unsupported": "this backend cannot give a claim back from the page",
 }
 
 

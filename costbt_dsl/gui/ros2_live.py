@@ -6,9 +6,10 @@ on a :class:`~costbt_dsl.gui.ticker.Ticker` thread (``--speed`` does not apply: 
 its own time).
 
 - A claim from the page is *published* as a ``HumanIntention`` ``CLAIM`` on
-  ``/costbt/human/intention``; the backend's world reader hears it as it hears any ROS node's
-  claim, the next tick writes the ``task`` claim event and the tree's ``task_claims`` follow (so
-  does the robot process, which hands page claims to its simulated worker).
+  ``/costbt/human/intention`` and recorded in the backend's world reader as if heard; the next
+  tick writes the ``task`` claim event and the tree's ``task_claims`` follow (so does the robot
+  process, which hands page claims to its simulated worker). Giving a claim back publishes a
+  ``RELEASE`` the same way (the robot process's worker gives the task back: ``abandon``).
 - Presence comes from the robot's sensors (``/costbt/human/present``): :meth:`set_present` is
   refused with :class:`~costbt_dsl.gui.session_protocol.IntentionError`, as publishing on the
   sensor's topic would race the sensor itself.
@@ -42,7 +43,6 @@ __all__ = [
     "DEFAULT_PERIOD",
     "DEFAULT_WORKERS",
     "PRESENCE_READ_ONLY",
-    "RELEASE_UNSUPPORTED",
     "Ros2LiveSession",
     "open_ros2_session",
 ]
@@ -53,8 +53,6 @@ DEFAULT_PERIOD = 0.1
 DEFAULT_WORKERS = ("worker",)
 #: Why the page cannot switch presence on ros2.
 PRESENCE_READ_ONLY = "on ros2 presence comes from the robot's sensors (/costbt/human/present)"
-#: Why the page cannot give a claim back on ros2.
-RELEASE_UNSUPPORTED = "on ros2 a claim cannot be given back from the page: the robot's worker keeps it"
 
 
 def open_ros2_session(loaded: Loaded, options: SessionOptions, fanout: TraceFanout) -> Ros2LiveSession:
@@ -89,7 +87,6 @@ def open_ros2_session(loaded: Loaded, options: SessionOptions, fanout: TraceFano
         workers=workers,
         period=period,
         presence_settable=False,
-        releasable=False,
     )
     return Ros2LiveSession(ros, writer, info)
 
@@ -113,9 +110,9 @@ class Ros2LiveSession(TickedSession):
         self.ros.publish_claim(worker, task)
 
     def release(self, worker: str, task: str) -> None:
-        """Refused: the robot process does not yet honour another node's ``RELEASE`` (see docs/web.md)."""
+        """Publish ``worker`` giving ``task`` back (``RELEASE``; the tree sees it at the next tick)."""
         self.require_claimable(worker, task)
-        raise IntentionError(RELEASE_UNSUPPORTED)
+        self.ros.publish_release(worker, task)
 
     def set_present(self, worker: str, present: bool) -> None:
         """Refused: presence comes from the robot's sensors (see the module docstring)."""

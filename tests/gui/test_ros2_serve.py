@@ -157,11 +157,14 @@ def _wait(what: str, holds: Callable[[], bool]) -> None:
         time.sleep(0.02)
 
 
-def _claim_index(events: list[dict[str, Any]], task: str, agent: str) -> int | None:
+def _claim_index(events: list[dict[str, Any]], task: str, agent: str, last: bool = False) -> int | None:
+    found = None
     for i, e in enumerate(events):
         if e.get("event") == "task" and e.get("phase") == "claim" and e.get("task") == task and e.get("agent") == agent:
-            return i
-    return None
+            if not last:
+                return i
+            found = i
+    return found
 
 
 def _plans_after(events: list[dict[str, Any]], i: int) -> list[list[str]]:
@@ -234,10 +237,24 @@ def test_a_claim_from_the_page_is_published_heard_planned_around_and_done_by_the
             assert client.post("/api/claim", json={"worker": "worker", "task": task}).json()["error"] == (
                 "already-claimed"
             )
-            # the robot process keeps a claim its worker holds: the page cannot give one back on ros2
-            assert client.get("/api/state").json()["releasable"] is False
-            release = client.post("/api/release", json={"worker": "worker", "task": task})
-            assert release.status_code == 409 and release.json()["error"] == "release-unsupported"
+            # a claim can be given back on ros2 too: a RELEASE the robot's worker acts on (abandon), then claimed again
+            assert client.get("/api/state").json()["releasable"] is True
+            _wait("the claim in the trace", lambda: _claim_index(_trace(trace_path), task, "worker") is not None)
+            release = client.post("/api/release", json={"worker": "worker", "task": task}, headers=AUTH)
+            assert release.status_code == 202, release.text
+            _wait(
+                "the release in the trace",
+                lambda: any(
+                    e["event"] == "task" and e["task"] == task and e["agent"] == "worker" and e["phase"] == "abandon"
+                    for e in _trace(trace_path)
+                ),
+            )
+            _wait("the claim gone", lambda: task not in client.get("/api/state").json()["claims"])
+            _wait("the robot's worker to give it back", lambda: ("abandon", "worker", task) in robot.events())
+            resp = client.post("/api/claim", json={"worker": "worker", "task": task}, headers=AUTH)
+            assert resp.status_code == 202, resp.text
+            phases = [e["phase"] for e in _trace(trace_path) if e["event"] == "task" and e["task"] == task]
+            assert phases[: phases.index("abandon")].count("claim") == 1, phases  # heard twice: one claim event
             # the backend's own world reader heard the published claim: the trace's claim, then plans without it
             _wait("the claim in the trace", lambda: _claim_index(_trace(trace_path), task, "worker") is not None)
             _wait(
@@ -252,7 +269,7 @@ def test_a_claim_from_the_page_is_published_heard_planned_around_and_done_by_the
         # leaving the client stops the app: the tree is halted between two ticks and its goals canceled
         assert not session.running
     events = _trace(trace_path)
-    i = _claim_index(events, task, "worker")
+    i = _claim_index(events, task, "worker", last=True)  # the claim made again after giving it back
     assert i is not None
     claim = events[i]
     assert claim["event"] == "task" and claim["tick"] >= 1

@@ -13,10 +13,11 @@ cell shows: ``/costbt/human/present`` and the poses (sensor data QoS, every step
 event of the cell, the workers' and the robot's own (``worker_id`` ``robot``), on
 ``/costbt/human/intention`` (reliable, in the cell's order: ``claim`` → ``CLAIM``, ``start`` →
 ``START``, ``abandon`` → ``RELEASE``, ``done`` → ``DONE``), so the tree's ``tasks_done`` and
-``task_claims`` include the robot's work and its trace gets the sim's ``task`` events. A ``CLAIM`` another
-node publishes there (``costbt serve``'s page, say) is handed to the cell's worker of that id at
-the next step, as a scripted claim would be (the process's own claims coming back are skipped;
-an unknown worker or task is a warning). The cell's clock
+``task_claims`` include the robot's work and its trace gets the sim's ``task`` events. A ``CLAIM`` or
+``RELEASE`` another node publishes there (``costbt serve``'s page, say) is handed to the cell's
+worker of that id at the next step, as a scripted claim would be (a release gives the task back:
+the cell's ``abandon``). The process does not hear its own samples (the subscription ignores its
+participant); an unknown worker or task is a warning. The cell's clock
 starts with the first goal (so the scenario's timeline lines up with the tree's first tick, as in
 the sim); then the cell steps every ``--period`` wall seconds by ``period × --speed`` virtual
 seconds (``--period`` defaults to the scenario's). The tasks' positions come from the tree
@@ -98,7 +99,7 @@ class RobotProcess:
         self._inbox: queue.SimpleQueue[_Ticket] = queue.SimpleQueue()
         self._active: list[_Ticket] = []
         self._events: list[tuple[str, str, str]] = []  # (task, agent, phase) from the cell's sink
-        self._claims_heard: queue.SimpleQueue[tuple[str, str]] = queue.SimpleQueue()  # (worker, task)
+        self._claims_heard: queue.SimpleQueue[tuple[int, str, str]] = queue.SimpleQueue()  # (code, worker, task)
         cell.sink = self._on_cell_event
         self.present = node.publisher(HUMAN_PRESENT, "std_msgs/msg/Bool", ros_qos.SENSOR_DATA)
         self.human_pose = node.publisher(HUMAN_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
@@ -116,9 +117,10 @@ class RobotProcess:
     def _on_intention(self, message: Any) -> None:
         """Cyclone's thread: queue another node's CLAIM for the stepping thread (this process's own are not
         delivered: the subscription ignores its own participant's samples)."""
-        if int(message.intention) != Intention.CLAIM:
+        code = int(message.intention)
+        if code not in (Intention.CLAIM, Intention.RELEASE):
             return
-        self._claims_heard.put((str(message.worker_id), str(message.task_id)))
+        self._claims_heard.put((code, str(message.worker_id), str(message.task_id)))
 
     # --- goals (executor threads)
 
@@ -157,13 +159,17 @@ class RobotProcess:
         cell = self.cell
         while True:
             try:
-                worker, task = self._claims_heard.get_nowait()
+                code, worker, task = self._claims_heard.get_nowait()
             except queue.Empty:
                 break
+            what = "claim" if code == Intention.CLAIM else "release"
             try:
-                cell.claim(worker, task)
+                if code == Intention.CLAIM:
+                    cell.claim(worker, task)
+                else:  # the worker gives it back (the page's "give back" or "undo"): the cell's abandon
+                    cell.release(worker, task)
             except CellError as exc:
-                self.node.warn(f"{HUMAN_INTENTION}: ignored a claim of {task!r} by {worker!r}: {exc}")
+                self.node.warn(f"{HUMAN_INTENTION}: ignored a {what} of {task!r} by {worker!r}: {exc}")
         while True:
             try:
                 ticket = self._inbox.get_nowait()

@@ -149,11 +149,18 @@ class Ros2Session:
     # -- intentions (any thread) ---------------------------------------------------------------
     def publish_claim(self, worker: str, task: str) -> None:
         """Publish ``worker``'s claim of ``task`` on ``/costbt/human/intention`` (reliable)."""
+        self._publish(worker, task, Intention.CLAIM)
+
+    def publish_release(self, worker: str, task: str) -> None:
+        """Publish ``worker`` giving ``task`` back (``RELEASE``), as :meth:`publish_claim` publishes a claim."""
+        self._publish(worker, task, Intention.RELEASE)
+
+    def _publish(self, worker: str, task: str, code: int) -> None:
         from costbt_backends.ros2.action_common import stamp_now
 
         types = self.node.types
         message = types.message(
-            HUMAN_INTENTION_TYPE, stamp=stamp_now(types), worker_id=worker, task_id=task, intention=Intention.CLAIM
+            HUMAN_INTENTION_TYPE, stamp=stamp_now(types), worker_id=worker, task_id=task, intention=code
         )
         with self._lock:  # published and recorded in one order, whichever thread calls
             self.intentions.publish(message)

@@ -208,15 +208,21 @@ class WorldState:
             self.node.warn(f"{HUMAN_INTENTION}: ignored an intention without a worker_id")
             return
         with self._lock:
+            # An intention that changes nothing is no event: the same claim heard twice (published
+            # here, then announced again by a robot process that applied it) is one `claim`.
             if code == Intention.CLAIM:
+                if self._claims.get(task) == worker or task in self._done:
+                    return
                 self._claims[task] = worker
             elif code == Intention.RELEASE:
-                if self._claims.get(task) == worker:
-                    del self._claims[task]
+                if self._claims.get(task) != worker:
+                    return
+                del self._claims[task]
             elif code == Intention.DONE:
+                if task in self._done:
+                    return
                 self._claims.pop(task, None)
-                if task not in self._done:
-                    self._done.append(task)
+                self._done.append(task)
             elif code != Intention.START:
                 self.node.warn(f"{HUMAN_INTENTION}: ignored unknown intention code {code} for {task!r}")
                 return
