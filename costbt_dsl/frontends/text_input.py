@@ -93,11 +93,11 @@ def read_regular_text(path: str) -> tuple[str | None, str | None]:
     For every other file costbt reads (scripts, scenarios, traces, graph.json, tables): the same
     checks as :func:`read_regular_file`, then the size limit and strict UTF-8 decoding.
     """
-    data, problem = read_regular_file(path)
+    data, problem = read_regular_file(path, MAX_INPUT_BYTES + 1)
     if data is None:
         return None, problem
     if len(data) > MAX_INPUT_BYTES:
-        return None, f"the file is larger than {MAX_INPUT_BYTES // (1024 * 1024)} MB"
+        return None, f"the file is too large (more than {MAX_INPUT_BYTES:,} bytes)"
     try:
         return data.decode("utf-8"), None
     except UnicodeDecodeError as exc:

@@ -168,15 +168,15 @@ def test_deep_but_allowed_nesting_reads() -> None:
 
 
 def test_read_located_refuses_a_huge_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import costbt_dsl.frontends.yaml_located as located
+    import costbt_dsl.frontends.text_input as text_input
 
-    monkeypatch.setattr(located, "MAX_INPUT_BYTES", 4)
+    monkeypatch.setattr(text_input, "MAX_INPUT_BYTES", 4)
     big = tmp_path / "big.yaml"
     big.write_text("a: 12345\n", encoding="utf-8")
     with pytest.raises(DiagnosticError) as info:
         read_located(str(big), "XYZ001", "the file")
     assert [render_concise(d) for d in info.value.diagnostics] == [
-        f"{big}:1:1: error[XYZ001]: cannot read the file: the file is too large"
+        f"{big}:1:1: error[XYZ001]: cannot read the file: the file is too large (more than 4 bytes)"
     ]
 
 
