@@ -19,9 +19,9 @@ def main() -> None:
             app()
         except KeyboardInterrupt as exc:  # before typer runs the command (a command handles its own)
             _stopped(gate, signum_of(exc))
-        except SystemExit:
-            if gate is not None and gate.fired is not None:  # typer turned a stop signal into a silent 130
-                _stopped(gate, gate.fired)
+        except SystemExit as exc:
+            if gate is not None and gate.fired is not None and exc.code == 130 and not gate.reported:
+                _stopped(gate, gate.fired)  # typer turned a stop signal into a silent 130 (143 for SIGTERM)
             raise
         except Exception as exc:  # a bug in costbt, not the user's mistake: one line, traceback on request
             if os.environ.get("COSTBT_DEBUG"):

@@ -115,12 +115,18 @@ def run(
                 advance(period)
             if gate is not None:
                 gate.defer()
-            k += 1
-            outcome.ticks = k
-            if observer is not None:
-                observer.on_tick(k, clock.now())
-            if gate is not None:
-                gate.release()
+                try:
+                    k += 1
+                    outcome.ticks = k
+                    if observer is not None:
+                        observer.on_tick(k, clock.now())
+                finally:  # (an observer that raises must not leave signals deferred for good)
+                    gate.release()
+            else:
+                k += 1
+                outcome.ticks = k
+                if observer is not None:
+                    observer.on_tick(k, clock.now())
             st = root_tick(tree, k, tick, None, before_tick, observer)
             outcome.status = st
             if after_tick is not None:
@@ -130,14 +136,16 @@ def run(
         else:
             outcome.truncated = options.ticks is None
     except NodeRuntimeError as exc:
-        _stop_on_error(tree, observer, outcome, exc, exc.node, k)
+        with holding_signals():  # the halt after an error runs whole, as after a signal
+            _stop_on_error(tree, observer, outcome, exc, exc.node, k)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM (costbt_dsl.runtime.interrupt): stop cleanly
         outcome.interrupted = signum_of(exc)
         with holding_signals():
             _stop_on_signal(tree, observer, outcome)
     except Exception as exc:  # a backend leaf or script raised something else
         err = NodeRuntimeError(f"{type(exc).__name__}: {exc}", getattr(exc, "node", None))
-        _stop_on_error(tree, observer, outcome, err, err.node, k)
+        with holding_signals():
+            _stop_on_error(tree, observer, outcome, err, err.node, k)
     with holding_signals():
         if outcome.error is None and outcome.interrupted is None and tree.root.status == RUNNING:
             _stop_at_end(tree, observer, outcome)

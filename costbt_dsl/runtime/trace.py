@@ -285,7 +285,8 @@ class TraceFile(io.TextIOBase):
             if same is not None:
                 message = f"the trace would overwrite '{same}', an input of this run; write the trace elsewhere"
                 raise TraceFileError("RUN004", message)
-            _lock(fd)
+            if stat.S_ISREG(os.fstat(fd).st_mode):  # a device (/dev/null, a tty) is shared: never locked
+                _lock(fd)
             os.set_blocking(fd, True)
             return cls(fd, path, created, held, strict)
         except BaseException:

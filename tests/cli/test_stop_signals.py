@@ -286,3 +286,84 @@ def test_a_run_that_ends_with_the_tree_running_halts_it_before_end(tmp_path: Pat
     tail = names[names.index("halt_tree") :]
     assert tail.count("halt") == 2 and "tick" not in tail, tail  # Hold and its Sequence, after the 5th tick
     assert _events(trace)[-1] == {"event": "end", "ticks": 5, "status": "RUNNING"}
+
+
+#: A node that raises while a slow-halting one runs beside it (under a Parallel).
+RAISING_NODES = HALT_NODES.replace(
+    "def register(factory):",
+    '''class Boom(StatefulActionNode):
+    """Raises on its third tick."""
+
+    def on_start(self):
+        self.n = 0
+        return NodeStatus.RUNNING
+
+    def on_running(self):
+        self.n += 1
+        if self.n == 3:
+            raise RuntimeError("the gripper jammed")
+        return NodeStatus.RUNNING
+
+    def on_halted(self):
+        pass
+
+
+def register(factory):
+    factory.register(Boom)''',
+)
+
+PARALLEL = """\
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Parallel success_count="2" failure_count="1"><Hold/><Sequence><Sleep msec="300"/><Boom/></Sequence></Parallel>
+  </BehaviorTree>
+</root>
+"""
+
+
+def test_a_signal_during_the_halt_after_an_error_does_not_cut_it_short(tmp_path: Path) -> None:
+    """The halt after a node raised is held as the halt after a signal is: the error is reported, ``end`` written."""
+    import os
+
+    (tmp_path / "nodes.py").write_text(
+        RAISING_NODES.replace("def register(factory):\n    factory.register(Hold)\n\n\n", "", 1), encoding="utf-8"
+    )
+    tree = tmp_path / "p.xml"
+    tree.write_text(PARALLEL, encoding="utf-8")
+    trace, marker = tmp_path / "run.jsonl", tmp_path / "halted.txt"
+    proc = subprocess.Popen(
+        [COSTBT, "run", str(tree), "--nodes", str(tmp_path / "nodes.py"), "--trace", str(trace)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "HALT_FILE": str(marker), "HALT_SECONDS": "2"},
+    )
+    deadline = time.monotonic() + 60
+    while not (trace.exists() and '"event":"error"' in trace.read_text(encoding="utf-8")):
+        assert time.monotonic() < deadline and proc.poll() is None, "the node never raised"
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)  # the halt (2 s in Hold.on_halted) is under way
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 4, (out, err)  # a node raised: its error decides the exit
+    assert "error[RUN001]" in err and "the gripper jammed" in err and "Traceback" not in err
+    assert marker.read_text(encoding="utf-8") == "halted\n"
+    assert _events(trace)[-1]["event"] == "end"
+
+
+def test_two_runs_may_both_trace_to_dev_null(tmp_path: Path) -> None:
+    """A device is not locked (only regular trace files are): /dev/null serves any number of runs."""
+    tree = tmp_path / "forever.xml"
+    tree.write_text(FOREVER, encoding="utf-8")
+    first = subprocess.Popen([COSTBT, "run", str(tree), "--ticks", "1000000", "--trace", "/dev/null"])
+    try:
+        time.sleep(1.5)
+        second = subprocess.run(
+            [COSTBT, "run", str(tree), "--ticks", "5", "--trace", "/dev/null"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert second.returncode == 0, second.stderr
+    finally:
+        first.kill()
+        first.wait(30)
