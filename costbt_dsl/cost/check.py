@@ -22,6 +22,7 @@ import re
 from collections.abc import Mapping, Sequence
 
 from costbt_dsl.cost.tables import niosh_tables, wisha_tables
+from costbt_dsl.cost.world import MAX_COORDINATE_M
 from costbt_dsl.diagnostics import UNKNOWN_SPAN, Diagnostic, SourceSpan, error, warning
 from costbt_dsl.ir.tasks import (
     AGENTS,
@@ -41,7 +42,7 @@ __all__ = ["CODES", "MAX_TASK_WEIGHT_KG", "check_cost_document"]
 #: A task weight at or above this (kg) is taken as a unit mistake (grams?).
 MAX_TASK_WEIGHT_KG = 1000.0
 #: The largest task coordinate, metres: farther apart, the cost model's distances overflow to NaN.
-MAX_TASK_COORDINATE_M = 1.0e6
+MAX_TASK_COORDINATE_M = MAX_COORDINATE_M
 
 CODES: dict[str, str] = {
     # --- tasks

@@ -37,6 +37,8 @@ from costbt_dsl.cost.wisha import Landmarks
 from costbt_dsl.runtime.blackboard import EMPTY, Blackboard
 
 __all__ = [
+    "MAX_COORDINATE_M",
+    "MAX_LANDMARK_M",
     "CostInputError",
     "LastValue",
     "read_bool",
@@ -52,6 +54,14 @@ HUMAN_POSITION = "human_position"
 TASK_CLAIMS = "task_claims"
 TASKS_DONE = "tasks_done"
 HUMAN_LANDMARKS = "human_landmarks"
+
+MAX_COORDINATE_M = 1.0e6
+"""The largest magnitude of a position coordinate, in metres (the document's task bound, COST003).
+
+Beyond it distances overflow or lose every digit that matters, and costs become NaN."""
+
+MAX_LANDMARK_M = 10.0
+"""The highest body-landmark height accepted from ``human_landmarks``, in metres."""
 
 _TRUE = frozenset({"true", "1", "yes", "on"})
 _FALSE = frozenset({"false", "0", "no", "off", ""})
@@ -72,10 +82,12 @@ class CostInputError(ValueError):
 
 
 def read_position(bb: Blackboard, key: str) -> np.ndarray | None:
-    """The position stored under ``key`` as a float array of 2 or 3 finite numbers, or None if missing.
+    """The position stored under ``key`` as a float array of 2 or 3 numbers, or None if missing.
+
+    Each coordinate is finite and within ±:data:`MAX_COORDINATE_M` metres.
 
     Raises:
-        CostInputError: the value is not 2 or 3 finite numbers.
+        CostInputError: the value is not 2 or 3 such numbers.
     """
     return position_of(bb.get(key, None), key)
 
@@ -87,9 +99,9 @@ def position_of(value: object, key: str) -> np.ndarray | None:
     if type(value) is list or type(value) is tuple:  # the common case, without the ABC checks below
         n = len(value)  # type: ignore[arg-type]
         if (n == 3 or n == 2) and all(type(v) is float or type(v) is int for v in value):  # type: ignore[union-attr]
-            if all(math.isfinite(v) for v in value):  # type: ignore[union-attr]
+            if all(-MAX_COORDINATE_M <= v <= MAX_COORDINATE_M for v in value):  # type: ignore[union-attr]
                 return np.array(value, dtype=np.float64)
-            raise CostInputError(key, f"coordinates must be finite, got {value!r}")
+            raise _out_of_range(key, value)
     if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
         raise CostInputError(key, f"expected [x, y, z] in metres, got {value!r}")
     try:
@@ -98,9 +110,20 @@ def position_of(value: object, key: str) -> np.ndarray | None:
         raise CostInputError(key, f"expected [x, y, z] in metres, got {value!r}") from None
     if arr.shape not in ((3,), (2,)):
         raise CostInputError(key, f"expected 3 (or 2) numbers, got {value!r}")
-    if not np.isfinite(arr).all():
-        raise CostInputError(key, f"coordinates must be finite, got {value!r}")
+    if not (np.abs(arr) <= MAX_COORDINATE_M).all():  # also false for NaN
+        raise _out_of_range(key, value)
     return arr
+
+
+def _out_of_range(key: str, value: object) -> CostInputError:
+    """The error for a position with a coordinate that is not finite or beyond ±MAX_COORDINATE_M."""
+    return CostInputError(key, f"coordinates must be finite metres within ±{MAX_COORDINATE_M:g}, got {_short(value)}")
+
+
+def _short(value: object, limit: int = 120) -> str:
+    """``repr(value)`` cut to ``limit`` characters (a message never echoes an unbounded value)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def read_bool(bb: Blackboard, key: str, default: bool = False) -> bool:
@@ -159,8 +182,8 @@ def _landmark_number(value: object, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise CostInputError(HUMAN_LANDMARKS, f"{name} must be a number of metres, got {value!r}")
     f = float(value)
-    if not math.isfinite(f) or f < 0:
-        raise CostInputError(HUMAN_LANDMARKS, f"{name} must be a finite height >= 0 m, got {value!r}")
+    if not 0 <= f <= MAX_LANDMARK_M:  # also false for NaN
+        raise CostInputError(HUMAN_LANDMARKS, f"{name} must be a height in [0, {MAX_LANDMARK_M:g}] m, got {value!r}")
     return f
 
 

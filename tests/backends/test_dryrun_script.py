@@ -77,7 +77,7 @@ def test_every_problem_is_reported_not_just_the_first() -> None:
 
 
 def test_every_code_is_documented() -> None:
-    assert set(CODES) == {"DRY001", "DRY002", "DRY003", "DRY004", "DRY005", "DRY006", "DRY007"}
+    assert set(CODES) == {"DRY001", "DRY002", "DRY003", "DRY004", "DRY005", "DRY006", "DRY007", "DRY008"}
 
 
 @pytest.mark.parametrize(
@@ -106,3 +106,23 @@ def test_tiny_and_largest_periods_read() -> None:
 def test_leaf_keys_are_located() -> None:
     s = parse_script_text("leaves:\n  A: [SUCCESS]\n  Grsp: FAILURE\n", "s.yaml")
     assert {k: (v.line, v.column) for k, v in s.leaf_spans.items()} == {"A": (2, 3), "Grsp": (3, 3)}
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "blackboard:\n  robot_position: [1.0e+308, 0, 0]\n",
+        "events:\n  - {before_tick: 1, set: {human_position: [0, -2.0e+6]}}\n",
+    ],
+)
+def test_a_world_position_beyond_the_bound_is_located(text: str) -> None:
+    """A coordinate of 1e308 m is finite, but the cost of every task became NaN at tick 1."""
+    with pytest.raises(DiagnosticError) as info:
+        parse_script_text(text, "w.yaml")
+    (d,) = info.value.diagnostics
+    assert d.code == "DRY008" and d.span.line == 2 and "within ±1e+06" in d.message
+
+
+def test_positions_within_the_bound_and_other_keys_read() -> None:
+    s = parse_script_text("blackboard:\n  robot_position: [1.0e+6, -1.0e+6, 0]\n  other: [1.0e+308]\n")
+    assert s.blackboard == {"robot_position": [1.0e6, -1.0e6, 0], "other": [1.0e308]}

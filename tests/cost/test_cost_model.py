@@ -195,7 +195,15 @@ def test_human_landmarks_change_the_wisha_term(
 
 @pytest.mark.parametrize(
     "landmarks",
-    [{"shoulder": 1.0, "waist": 1.2}, {"elbow": 1.2}, (1.5, 1.0), {"knee": -1.0}, "tall", {"waist": True}],
+    [
+        {"shoulder": 1.0, "waist": 1.2},
+        {"elbow": 1.2},
+        (1.5, 1.0),
+        {"knee": -1.0},
+        "tall",
+        {"waist": True},
+        {"shoulder": 1.0e308},
+    ],
 )
 def test_bad_landmarks_raise(three: list[Task], make_bb: Callable[..., Blackboard], landmarks: object) -> None:
     with pytest.raises(CostInputError) as info:
@@ -247,6 +255,29 @@ def test_malformed_world_state_raises(
     with pytest.raises(CostInputError) as info:
         CostEvaluator(three, MODEL, SCHEDULE).evaluate(_bb(make_bb, **{key: value}))
     assert info.value.key == key and key in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("robot_position", [1.0e308, 1.0e308, 0.8]),
+        ("robot_position", np.array([0.0, 1.0e7])),
+        ("robot_position", (0.0, -1.0e6 - 1.0, 0.0)),
+        ("human_position", [1.0e200, 0.0, 0.0]),
+    ],
+)
+def test_a_position_beyond_the_bound_raises_naming_key_and_bound(
+    three: list[Task], make_bb: Callable[..., Blackboard], key: str, value: object
+) -> None:
+    """Finite but huge coordinates made every cost NaN; now the key and the ±1e6 m bound are named."""
+    with pytest.raises(CostInputError) as info:
+        CostEvaluator(three, MODEL, SCHEDULE).evaluate(_bb(make_bb, human_present=True, **{key: value}))
+    assert info.value.key == key and "within ±1e+06" in str(info.value)
+
+
+def test_a_position_on_the_bound_is_read(three: list[Task], make_bb: Callable[..., Blackboard]) -> None:
+    result = CostEvaluator(three, MODEL, SCHEDULE).evaluate(_bb(make_bb, robot_position=[1.0e6, -1.0e6, 0.0]))
+    assert np.isfinite(result.costs).all()
 
 
 @pytest.mark.parametrize(

@@ -125,3 +125,25 @@ def test_wait_for_update(make_node: MakeNode, types: RosTypes) -> None:
     _matched(present)
     present.publish(types.message("std_msgs/msg/Bool", data=True))
     assert world.wait_for_update(before, WAIT) > before
+
+
+def test_a_pose_out_of_range_is_dropped_with_a_warning(make_node: MakeNode, types: RosTypes) -> None:
+    """A pose of 1e200 m (or NaN) reached the cost model, whose costs became NaN: now it is ignored."""
+    warnings: list[str] = []
+    world = WorldState(make_node("tree", warn=warnings.append))
+    cell = make_node("cell")
+    human = cell.publisher(HUMAN_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
+    robot = cell.publisher(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
+    for pub in (human, robot):
+        _matched(pub)
+    robot.publish(_pose(types, 1.0, 2.0, 0.0))
+    assert wait_until(lambda: world.snapshot().robot_position == (1.0, 2.0, 0.0))
+    robot.publish(_pose(types, 1.0e200, 0.0, 0.0))
+    human.publish(_pose(types, 0.0, float("nan"), 0.0))
+    assert wait_until(lambda: len(warnings) >= 2)
+    assert sorted(warnings) == [
+        "/costbt/human/pose: ignored a pose with a coordinate not finite or beyond ±1e+06 m",
+        "/costbt/robot/pose: ignored a pose with a coordinate not finite or beyond ±1e+06 m",
+    ]
+    snap = world.snapshot()
+    assert snap.robot_position == (1.0, 2.0, 0.0) and snap.human_position is None

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import yaml
 
+from costbt_dsl.cost.world import HUMAN_POSITION, MAX_COORDINATE_M, ROBOT_POSITION
 from costbt_dsl.diagnostics import SourceSpan
 from costbt_dsl.frontends.yaml_located import LocatedYamlReader, is_number, read_located
 from costbt_dsl.runtime.runner import MAX_TICKS
@@ -35,10 +36,14 @@ CODES: dict[str, str] = {
     "DRY005": "a tick number or count is not a positive integer",
     "DRY006": "ticks is more than 1,000,000 root tick calls",
     "DRY007": "the script names a leaf the tree does not have (warning)",
+    "DRY008": "a world position (robot_position, human_position) has a coordinate beyond ±1e6 m",
 }
 
 #: The longest period_ms: a day of virtual time per root tick call.
 MAX_PERIOD_MS = 86_400_000
+
+#: Blackboard keys holding a position the cost model reads (checked where the script is read).
+_POSITION_KEYS = frozenset({ROBOT_POSITION, HUMAN_POSITION})
 
 _TOP_KEYS = {"tick_mode", "ticks", "default", "leaves", "blackboard", "events", "period_ms"}
 
@@ -87,6 +92,14 @@ class _Parser(LocatedYamlReader[DryRunScript]):
             self.err("DRY005", f"{what} must be a positive integer, got {v!r}", node)
             return None
         return v
+
+    def entry(self, key_node: yaml.Node, node: yaml.Node) -> tuple[str, object]:
+        """A blackboard entry written by the script; a world position's coordinates are bounded (DRY008)."""
+        key, value = str(self.value(key_node)), self.value(node)
+        if key in _POSITION_KEYS and isinstance(value, list) and all(is_number(v) for v in value):
+            if any(abs(v) > MAX_COORDINATE_M for v in value):  # type: ignore[arg-type]
+                self.err("DRY008", f"{key}: each coordinate must be metres within ±{MAX_COORDINATE_M:g}", node)
+        return key, value
 
     def statuses(self, node: yaml.Node, what: str) -> list[str]:
         if isinstance(node, yaml.ScalarNode):
@@ -147,7 +160,8 @@ class _Parser(LocatedYamlReader[DryRunScript]):
             elif key == "set":
                 action = True
                 for sk, sv in self.mapping(v, "set"):
-                    values[str(self.value(sk))] = self.value(sv)
+                    name, val = self.entry(sk, sv)
+                    values[name] = val
             elif key == "halt_tree":
                 action = True
                 hv = self.value(v)
@@ -206,7 +220,8 @@ class _Parser(LocatedYamlReader[DryRunScript]):
                         spans[name] = self.span(lk)
             elif key == "blackboard":
                 for bk, bv in self.mapping(v, "blackboard"):
-                    fields.setdefault("blackboard", {})[str(self.value(bk))] = self.value(bv)  # type: ignore[index]
+                    name, val = self.entry(bk, bv)
+                    fields.setdefault("blackboard", {})[name] = val  # type: ignore[index]
             elif key == "events":
                 if not isinstance(v, yaml.SequenceNode):
                     self.err("DRY004", "events must be a list", v)

@@ -20,7 +20,8 @@ process reports its claims, starts, releases and finished tasks there too), so `
 
 A best-effort reader matches reliable and best-effort publishers alike; the intention reader needs a
 reliable publisher, as a lost claim must not go unnoticed. Samples that do not decode, intentions
-with an unknown code or task, and publishers of another type on these topics (reported by DDS as an
+with an unknown code or task, poses with a coordinate that is not finite or beyond ±1e6 m (the
+cost model's bound), and publishers of another type on these topics (reported by DDS as an
 inconsistent topic) are ignored with a warning, never raised.
 """
 
@@ -33,6 +34,7 @@ from typing import Any
 
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.node import Ros2Node
+from costbt_dsl.cost.world import MAX_COORDINATE_M
 
 __all__ = [
     "HUMAN_INTENTION",
@@ -184,13 +186,17 @@ class WorldState:
             self._bump()
 
     def _on_human_pose(self, message: Any) -> None:
-        position = _position(message)
+        position = self._position(HUMAN_POSE, message)
+        if position is None:
+            return
         with self._lock:
             self._human = position
             self._bump()
 
     def _on_robot_pose(self, message: Any) -> None:
-        position = _position(message)
+        position = self._position(ROBOT_POSE, message)
+        if position is None:
+            return
         with self._lock:
             self._robot = position
             self._bump()
@@ -232,7 +238,11 @@ class WorldState:
     def _on_inconsistent(self, name: str) -> None:
         self.node.warn(f"{name}: ignored a publisher of another type than this topic's")
 
-
-def _position(message: Any) -> tuple[float, float, float]:
-    p = message.pose.position
-    return (float(p.x), float(p.y), float(p.z))
+    def _position(self, topic: str, message: Any) -> tuple[float, float, float] | None:
+        """The pose's position, or None (with a warning) when a coordinate is not finite or out of range."""
+        p = message.pose.position
+        position = (float(p.x), float(p.y), float(p.z))
+        if all(-MAX_COORDINATE_M <= c <= MAX_COORDINATE_M for c in position):  # also false for NaN
+            return position
+        self.node.warn(f"{topic}: ignored a pose with a coordinate not finite or beyond ±{MAX_COORDINATE_M:g} m")
+        return None
