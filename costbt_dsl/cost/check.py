@@ -37,10 +37,15 @@ from costbt_dsl.ir.tasks import (
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.scripting import ScriptRuntimeError, ScriptSyntaxError, compile_script
 
-__all__ = ["CODES", "MAX_TASK_WEIGHT_KG", "check_cost_document"]
+__all__ = ["CODES", "MAX_TASK_WEIGHT_KG", "MAX_WEIGHT", "check_cost_document"]
 
 #: A task weight at or above this (kg) is taken as a unit mistake (grams?).
 MAX_TASK_WEIGHT_KG = 1000.0
+#: The largest cost weight (η, ρ, ξ, υ). The terms are normalized to [0, 1], so a weight states how much
+#: one term counts against the others; beyond this the weighted sum overflows (1e308 → inf costs).
+MAX_WEIGHT = 1.0e6
+#: The smallest epsilon (metres) of H = 1 / (d + epsilon): at 5e-324 a worker on a task gave H = inf.
+MIN_EPSILON_M = 1.0e-9
 #: The largest task coordinate, metres: farther apart, the cost model's distances overflow to NaN.
 MAX_TASK_COORDINATE_M = MAX_COORDINATE_M
 
@@ -60,14 +65,14 @@ CODES: dict[str, str] = {
     "COST012": "hours_per_day above 8, beyond the NIOSH equation's range (warning)",
     # --- cost model
     "COST020": "unknown ergonomics method (expected wisha or niosh)",
-    "COST021": "epsilon is not a number > 0",
+    "COST021": "epsilon is not a number of metres from 1e-9 to 1e6",
     "COST022": "unknown cost term (expected H, R, E, T)",
     "COST023": "duration_agent is not a known agent",
     "COST024": "a cost term is listed twice (warning)",
     # --- weight schedule
     "COST030": "a weight rule's condition does not parse",
     "COST031": "a weight rule other than the default has no condition: later rules never apply (warning)",
-    "COST032": "a weight is negative or not a finite number",
+    "COST032": "a weight is not a number from 0 to 1e6",
     "COST033": "eta + rho != 1 while either is non-zero, against the paper's constraint (6) (warning)",
     "COST034": "eta <= rho in a rule that applies when the human is present, against (6) (warning)",
     "COST035": "a non-zero weight for a term the cost model does not use (warning)",
@@ -220,8 +225,14 @@ def _check_cost_model(model: CostModel, known: Sequence[str], out: list[Diagnost
             )
         )
     eps = model.epsilon
-    if not _is_number(eps) or not eps > 0:
-        out.append(error("COST021", f"epsilon must be a number > 0, got {eps!r}", at("epsilon")))
+    if not _is_number(eps) or not MIN_EPSILON_M <= eps <= MAX_COORDINATE_M:
+        out.append(
+            error(
+                "COST021",
+                f"epsilon must be metres from {MIN_EPSILON_M:g} to {MAX_COORDINATE_M:g}, got {eps!r}",
+                at("epsilon"),
+            )
+        )
     seen: set[str] = set()
     for term in model.terms:
         if term not in TERMS:
@@ -294,9 +305,16 @@ def _check_rule(
     for name, value in values.items():
         if not _is_number(value):
             finite = False
-            out.append(error("COST032", f"{label}: {name} must be a finite number >= 0, got {value!r}", at(name)))
+            out.append(
+                error("COST032", f"{label}: {name} must be a number from 0 to {MAX_WEIGHT:g}, got {value!r}", at(name))
+            )
         elif value < 0:
             out.append(error("COST032", f"{label}: {name} is negative ({value:g}); weights must be >= 0", at(name)))
+        elif value > MAX_WEIGHT:
+            finite = False  # the constraint checks below would add overflowing sums
+            out.append(
+                error("COST032", f"{label}: {name} is {value:.3g}; a weight is at most {MAX_WEIGHT:g}", at(name))
+            )
         elif value != 0 and _WEIGHT_TERM[name] not in model.terms:
             out.append(
                 warning(

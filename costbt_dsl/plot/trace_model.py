@@ -38,6 +38,8 @@ from costbt_dsl.frontends.text_input import read_regular_text
 
 __all__ = [
     "CODES",
+    "MAX_TRACE_NUMBER",
+    "MAX_TRACE_TIME",
     "PHASES",
     "ROBOT",
     "AgentSample",
@@ -50,6 +52,15 @@ __all__ = [
     "parse_trace",
     "read_trace",
 ]
+
+#: The largest magnitude of a cost, weight, term or coordinate read from a trace. costbt's own runs
+#: stay far below it (weights ≤ 1e6, normalized terms ≤ 1, positions ≤ 1e6 m); beyond it a plot's
+#: arithmetic overflows (a singular matrix, axis limits of inf).
+MAX_TRACE_NUMBER = 1.0e12
+#: The latest ``time`` (seconds) and the largest ``tick`` read from a trace; both are ≥ 0.
+MAX_TRACE_TIME = 1.0e12
+#: The texts the trace writer puts for a float that is not finite (SPEC.md §7): read as a missing value.
+NON_FINITE_TEXTS = frozenset({"nan", "inf", "-inf"})
 
 CODES: dict[str, str] = {
     "TRACE001": "the trace file cannot be read",
@@ -351,6 +362,14 @@ class _Reader:
         time = self.field(obj, "time", "number")
         if tick is None or time is None:
             return None
+        if not 0 <= tick <= MAX_TRACE_TIME or not 0 <= time <= MAX_TRACE_TIME:
+            name, value = ("tick", tick) if not 0 <= tick <= MAX_TRACE_TIME else ("time", time)
+            self.problem(
+                "TRACE003",
+                f"'{obj.get('event')}' event: '{name}' is {_compact(value)}; a trace's {name}s are from 0 to "
+                f"{MAX_TRACE_TIME:g}",
+            )
+            return None
         self.ticks = max(self.ticks, tick)
         self.end_time = max(self.end_time, float(time))
         return tick, float(time)
@@ -401,15 +420,15 @@ class _Reader:
             if not _is_kind(values, "numbers"):
                 self.problem("TRACE003", f"'costs' event: terms['{term}'] must map task ids to numbers")
                 return
-            checked[term] = {k: float(v) for k, v in values.items()}
+            checked[term] = _numbers(values)
         for task in costs:
             self.task_ids.setdefault(task, None)
         self.costs.append(
             CostSample(
                 at[0],
                 at[1],
-                {k: float(v) for k, v in weights.items()},
-                {k: float(v) for k, v in costs.items()},
+                _numbers(weights),
+                _numbers(costs),
                 checked,
             )
         )
@@ -450,6 +469,8 @@ class _Reader:
             self.problem("TRACE003", f"'agent' event: 'carrying' must be a task id or null, not {_json_name(carrying)}")
             return
         if at is None or agent is None or position is None:
+            return
+        if any(v in NON_FINITE_TEXTS for v in position):  # written for a non-finite float: no position
             return
         self.agents.append(AgentSample(at[0], at[1], agent, _position(position), carrying))
 
@@ -518,20 +539,35 @@ _KIND_NAMES = {
     "str": "a string",
     "strs": "a list of strings",
     "object": "an object",
-    "numbers": "an object of numbers",
-    "position": "a list of 3 numbers",
+    "numbers": f"an object of numbers within ±{MAX_TRACE_NUMBER:g}",
+    "position": f"a list of 3 numbers within ±{MAX_TRACE_NUMBER:g}",
 }
 
 
 def _is_number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    """A JSON number within ±MAX_TRACE_NUMBER (so also finite)."""
+    return (
+        isinstance(value, int | float)
+        and not isinstance(value, bool)
+        and -MAX_TRACE_NUMBER <= value <= MAX_TRACE_NUMBER
+    )
+
+
+def _is_value(value: object) -> bool:
+    """A number within the bound, or the trace writer's text for a non-finite float (a missing value)."""
+    return _is_number(value) or (isinstance(value, str) and value in NON_FINITE_TEXTS)
+
+
+def _numbers(values: Mapping[str, Any]) -> dict[str, float]:
+    """An object of numbers (checked by :func:`_is_kind`) without its non-finite entries."""
+    return {k: float(v) for k, v in values.items() if not isinstance(v, str)}
 
 
 def _is_kind(value: object, kind: str) -> bool:
     if kind == "int":
         return isinstance(value, int) and not isinstance(value, bool)
     if kind == "number":
-        return _is_number(value)
+        return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
     if kind == "str":
         return isinstance(value, str)
     if kind == "strs":
@@ -539,21 +575,21 @@ def _is_kind(value: object, kind: str) -> bool:
     if kind == "object":
         return isinstance(value, dict)
     if kind == "numbers":
-        return isinstance(value, dict) and all(_is_number(v) for v in value.values())
+        return isinstance(value, dict) and all(_is_value(v) for v in value.values())
     if kind == "position":
-        return isinstance(value, list) and len(value) == 3 and all(_is_number(v) for v in value)
+        return isinstance(value, list) and len(value) == 3 and all(_is_value(v) for v in value)
     raise ValueError(kind)
 
 
 def _mismatch(value: object, kind: str) -> str:
     """What ``value`` is, said so that it differs from what ``kind`` asks for."""
     if kind == "numbers" and isinstance(value, dict):
-        key, item = next((k, v) for k, v in value.items() if not _is_number(v))
+        key, item = next((k, v) for k, v in value.items() if not _is_value(v))
         return f"an object whose '{key}' is {_json_name(item)}"
     if kind == "position" and isinstance(value, list):
         if len(value) != 3:
             return f"a list of {len(value)}"
-        return f"a list holding {_json_name(next(v for v in value if not _is_number(v)))}"
+        return f"a list holding {_json_name(next(v for v in value if not _is_value(v)))}"
     if kind == "strs" and isinstance(value, list):
         return f"a list holding {_json_name(next(v for v in value if not isinstance(v, str)))}"
     return _json_name(value)
@@ -564,13 +600,22 @@ def _json_name(value: object) -> str:
         return "null"
     if isinstance(value, bool):
         return "a boolean"
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"{json.dumps(value)} (not a JSON number)"
     if isinstance(value, int | float):
-        return "a number" if math.isfinite(value) else f"{json.dumps(value)} (not a JSON number)"
+        return "a number" if abs(value) <= MAX_TRACE_NUMBER else _compact(value)
     if isinstance(value, str):
         return "a string"
     if isinstance(value, list):
         return "a list"
     return "an object"
+
+
+def _compact(value: float) -> str:
+    """A number in at most a few characters (a message never prints hundreds of digits)."""
+    if isinstance(value, int) and value.bit_length() > 1000:
+        return f"an integer of {value.bit_length()} bits"
+    return f"{float(value):.3g}"
 
 
 def _position(value: list[Any]) -> Position:

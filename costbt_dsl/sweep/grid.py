@@ -1,9 +1,9 @@
 """The sweep's grid: ``--grid NAME=V1,V2,…`` or ``--grid NAME=START:STOP:STEP`` per weight, and ``--seeds``.
 
 * ``NAME`` is a weight: ``eta``, ``rho``, ``xi`` or ``upsilon`` (η, ρ, ξ, υ are accepted too).
-* ``V1,V2,…`` a list of numbers ≥ 0; ``START:STOP:STEP`` the numbers from START to STOP inclusive
-  in steps of STEP > 0 (``0:1:0.25`` → 0, 0.25, 0.5, 0.75, 1), rounded to 12 decimals so that
-  0.1 steps give 0.3, not 0.30000000000000004.
+* ``V1,V2,…`` a list of numbers from 0 to 1e6 (``MAX_WEIGHT``, as in a document); ``START:STOP:STEP``
+  the numbers from START to STOP inclusive in steps of STEP > 0 (``0:1:0.25`` → 0, 0.25, 0.5, 0.75,
+  1), rounded to 12 decimals so that 0.1 steps give 0.3, not 0.30000000000000004.
 * ``--seeds`` a list ``0,1,2`` or an inclusive range ``0:9`` of integers ≥ 0.
 
 The points are the Cartesian product of the axes in the order given, the seeds varying fastest;
@@ -18,6 +18,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from costbt_dsl.cost.check import MAX_WEIGHT
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
 from costbt_dsl.ir.tasks import WEIGHT_NAMES
 
@@ -25,6 +26,8 @@ __all__ = ["MAX_POINTS", "GridAxis", "SweepPoint", "expand", "parse_grid", "pars
 
 #: The most points a sweep may have.
 MAX_POINTS = 100_000
+#: The largest seed: a 64-bit integer, as a sim scenario's ``seed`` (SIM009).
+MAX_SEED = 2**63 - 1
 _SYMBOLS = {"η": "eta", "ρ": "rho", "ξ": "xi", "υ": "upsilon"}
 
 
@@ -53,9 +56,9 @@ def _number(text: str, span: SourceSpan, what: str) -> tuple[float | None, Diagn
     try:
         value = float(text)
     except ValueError:
-        return None, error("SWEEP001", f"{what} '{text}' is not a number", span)
+        return None, error("SWEEP001", f"{what} '{_shown(text)}' is not a number", span)
     if not math.isfinite(value):
-        return None, error("SWEEP001", f"{what} '{text}' is not a finite number", span)
+        return None, error("SWEEP001", f"{what} '{_shown(text)}' is not a finite number", span)
     return value, None
 
 
@@ -73,23 +76,38 @@ def _range(parts: list[str], starts: list[int], option: int) -> tuple[tuple[floa
         return (), problems
     start, stop, step = numbers
     if step <= 0:
+        return (), [error("SWEEP001", f"step must be > 0, got {step:.3g}", SourceSpan("--grid", option, starts[2]))]
+    if start < 0:
         return (), [
-            error("SWEEP001", f"step must be > 0, got {parts[2].strip()}", SourceSpan("--grid", option, starts[2]))
+            error("SWEEP001", f"weights must be >= 0, got {start:.3g}", SourceSpan("--grid", option, starts[0]))
         ]
     if stop < start:
         return (), [
             error("SWEEP001", f"stop {stop:g} is below start {start:g}", SourceSpan("--grid", option, starts[1]))
         ]
-    count = math.floor((stop - start) / step + 1e-9) + 1
-    if count > MAX_POINTS:
+    if stop > MAX_WEIGHT:
+        return (), [_too_big(stop, SourceSpan("--grid", option, starts[1]))]
+    span = (stop - start) / step  # finite: start, stop ≤ 1e6 and step > 0 (a tiny step gives a huge count)
+    if span >= MAX_POINTS:
         return (), [
             error(
                 "SWEEP001",
-                f"the range has {count} values (at most {MAX_POINTS})",
+                f"the range has about {span + 1:.3g} values (at most {MAX_POINTS})",
                 SourceSpan("--grid", option, starts[0]),
             )
         ]
+    count = math.floor(span + 1e-9) + 1
     return tuple(round(start + i * step, 12) for i in range(count)), []
+
+
+def _shown(text: str, limit: int = 40) -> str:
+    """``text`` cut to ``limit`` characters: a message never echoes an unbounded argument."""
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _too_big(value: float, span: SourceSpan) -> Diagnostic:
+    """SWEEP001 for a weight above :data:`MAX_WEIGHT` (the number said compactly)."""
+    return error("SWEEP001", f"a weight is at most {MAX_WEIGHT:g}, got {value:.3g}", span)
 
 
 def _pieces(text: str, sep: str, offset: int) -> tuple[list[str], list[int]]:
@@ -107,7 +125,7 @@ def parse_axis(text: str, option: int) -> tuple[GridAxis | None, list[Diagnostic
     """One ``--grid`` value (the ``option``-th); the axis, or None and why."""
     where = SourceSpan("--grid", option, 1)
     if "=" not in text:
-        return None, [error("SWEEP001", f"expected NAME=V1,V2,… or NAME=START:STOP:STEP, got '{text}'", where)]
+        return None, [error("SWEEP001", f"expected NAME=V1,V2,… or NAME=START:STOP:STEP, got '{_shown(text)}'", where)]
     raw_name, body = text.split("=", 1)
     name = _SYMBOLS.get(raw_name.strip(), raw_name.strip())
     if name not in WEIGHT_NAMES:
@@ -123,7 +141,11 @@ def parse_axis(text: str, option: int) -> tuple[GridAxis | None, list[Diagnostic
         parts, cols = _pieces(body, ":", body_col)
         if len(parts) != 3:
             return None, [
-                error("SWEEP001", f"a range is START:STOP:STEP, got '{body}'", SourceSpan("--grid", option, body_col))
+                error(
+                    "SWEEP001",
+                    f"a range is START:STOP:STEP, got '{_shown(body)}'",
+                    SourceSpan("--grid", option, body_col),
+                )
             ]
         values, problems = _range(parts, cols, option)
     else:
@@ -138,13 +160,13 @@ def parse_axis(text: str, option: int) -> tuple[GridAxis | None, list[Diagnostic
                 got.append(value)
         values = tuple(got)
         if not problems:
-            for part, col, value in zip(parts, cols, values, strict=True):
+            for col, value in zip(cols, values, strict=True):
                 if value < 0:
                     problems.append(
-                        error(
-                            "SWEEP001", f"weights must be >= 0, got {part.strip()}", SourceSpan("--grid", option, col)
-                        )
+                        error("SWEEP001", f"weights must be >= 0, got {value:.3g}", SourceSpan("--grid", option, col))
                     )
+                elif value > MAX_WEIGHT:
+                    problems.append(_too_big(value, SourceSpan("--grid", option, col)))
         if not problems and len(set(values)) != len(values):
             problems.append(error("SWEEP001", f"'{name}' lists a value twice", SourceSpan("--grid", option, body_col)))
     if not problems and values and values[0] < 0:
@@ -186,16 +208,20 @@ def parse_seeds(text: str) -> tuple[int, ...]:
         parts, cols = _pieces(text, ":", 1)
         if len(parts) != 2:
             raise DiagnosticError(
-                [error("SWEEP005", f"a seed range is FIRST:LAST, got '{text}'", SourceSpan("--seeds", 1, 1))]
+                [error("SWEEP005", f"a seed range is FIRST:LAST, got '{_shown(text)}'", SourceSpan("--seeds", 1, 1))]
             )
     else:
         parts, cols = _pieces(text, ",", 1)
     seeds: list[int] = []
     for part, col in zip(parts, cols, strict=True):
         stripped = part.strip()
-        if not stripped.isdigit():
+        if not (stripped.isascii() and stripped.isdigit()):
             problems.append(
-                error("SWEEP005", f"seed '{stripped}' is not an integer >= 0", SourceSpan("--seeds", 1, col))
+                error("SWEEP005", f"seed '{_shown(stripped)}' is not an integer >= 0", SourceSpan("--seeds", 1, col))
+            )
+        elif len(stripped.lstrip("0")) > 19 or int(stripped) > MAX_SEED:
+            problems.append(
+                error("SWEEP005", f"seed '{_shown(stripped)}' is above {MAX_SEED}", SourceSpan("--seeds", 1, col))
             )
         else:
             seeds.append(int(stripped))
@@ -211,6 +237,10 @@ def parse_seeds(text: str) -> tuple[int, ...]:
                         SourceSpan("--seeds", 1, cols[1]),
                     )
                 ]
+            )
+        if seeds[1] - seeds[0] >= MAX_POINTS:
+            raise DiagnosticError(
+                [error("SWEEP005", f"the seed range has more than {MAX_POINTS} seeds", SourceSpan("--seeds", 1, 1))]
             )
         seeds = list(range(seeds[0], seeds[1] + 1))
     if len(set(seeds)) != len(seeds):

@@ -129,6 +129,8 @@ MODEL_SPANS = (
         (CostModel(epsilon=0.0), "COST021", "epsilon", Severity.ERROR),
         (CostModel(epsilon=-1e-3), "COST021", "epsilon", Severity.ERROR),
         (CostModel(epsilon=float("inf")), "COST021", "epsilon", Severity.ERROR),
+        (CostModel(epsilon=5e-324), "COST021", "epsilon", Severity.ERROR),
+        (CostModel(epsilon=1e308), "COST021", "epsilon", Severity.ERROR),
         (CostModel(terms=("H", "X")), "COST022", "terms", Severity.ERROR),
         (CostModel(duration_agent="drone"), "COST023", "duration_agent", Severity.ERROR),
         (CostModel(terms=("R", "R")), "COST024", "terms", Severity.WARNING),
@@ -200,6 +202,16 @@ def test_negative_or_non_finite_weight(value: float) -> None:
         check_cost_document([], None, schedule_of(rule("human_present", Weights(0.51, 0.49, value, 0)))), "COST032"
     )
     assert d.severity is Severity.ERROR and d.span == dict(WEIGHT_SPANS)["xi"]
+
+
+def test_a_weight_above_the_maximum() -> None:
+    """1e308 was a finite weight: costs overflowed to inf and the plan fell to the tie-break."""
+    found = check_cost_document([], None, schedule_of(rule("human_present", Weights(1e308, 1e308, 1e6, 0))))
+    assert [(d.code, d.span) for d in found] == [
+        ("COST032", dict(WEIGHT_SPANS)["eta"]),
+        ("COST032", dict(WEIGHT_SPANS)["rho"]),
+    ]  # no COST033 warning about eta + rho = inf; xi = 1e6 is the maximum, accepted
+    assert found[0].message == "weight rule r: eta is 1e+308; a weight is at most 1e+06"
 
 
 def test_negative_weight_in_the_default() -> None:

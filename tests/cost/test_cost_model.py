@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -273,6 +274,28 @@ def test_a_position_beyond_the_bound_raises_naming_key_and_bound(
     with pytest.raises(CostInputError) as info:
         CostEvaluator(three, MODEL, SCHEDULE).evaluate(_bb(make_bb, human_present=True, **{key: value}))
     assert info.value.key == key and "within ±1e+06" in str(info.value)
+
+
+def test_extreme_inputs_give_finite_costs_and_no_numpy_warning(
+    make_task: Callable[..., Task], make_bb: Callable[..., Blackboard]
+) -> None:
+    """Weights 1e308 overflowed the sum (a raw RuntimeWarning, inf costs); every input is now bounded.
+
+    At the bounds (weights 1e6, coordinates ±1e6 m, epsilon 1e-9 m with the worker on a task) the
+    costs stay finite and numpy warns of nothing; a weight above the bound is refused (COST032).
+    """
+    tasks = [make_task("A", position=(1e6, 1e6, 1.2)), make_task("B", position=(-1e6, -1e6, 0.0))]
+    top = Weights(eta=1e6, rho=1e6, xi=1e6, upsilon=1e6)
+    schedule = WeightSchedule(rules=(), default=WeightRule(None, top, name="top"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ev = CostEvaluator(tasks, CostModel(epsilon=1e-9), schedule)
+        result = ev.evaluate(_bb(make_bb, human_position=[1e6, 1e6, 1.2], robot_position=[-1e6, 1e6, 0.0]))
+    assert np.isfinite(result.costs).all()
+    huge = WeightSchedule(rules=(), default=WeightRule(None, Weights(1e308, 1e308, 0.0, 0.0), name="huge"))
+    with pytest.raises(DiagnosticError) as info:
+        CostEvaluator(tasks, MODEL, huge)
+    assert {d.code for d in info.value.diagnostics} == {"COST032"}
 
 
 def test_a_position_on_the_bound_is_read(three: list[Task], make_bb: Callable[..., Blackboard]) -> None:

@@ -143,7 +143,10 @@ CASES: list[tuple[str, list[str]]] = [
     ),
     (
         START + '\n{"event":"agent","tick":1,"time":0,"agent":"robot","position":[1,2],"carrying":null}\n',
-        ["t.jsonl:2:1: error[TRACE003]: 'agent' event: 'position' must be a list of 3 numbers, not a list of 2"],
+        [
+            "t.jsonl:2:1: error[TRACE003]: 'agent' event: 'position' must be a list of 3 numbers within ±1e+12, "
+            "not a list of 2"
+        ],
     ),
     (
         START + '\n{"event":"agent","tick":1,"time":0,"agent":"robot","position":[1,2,0],"carrying":3}\n',
@@ -189,3 +192,18 @@ def test_every_trace_code_is_emitted_by_a_case_with_its_line_and_column() -> Non
 def test_a_trace_file_reads_as_its_lines(write_trace: WriteTrace) -> None:
     path = write_trace(cooperative_trace())
     assert read_trace(path) == parse_trace(cooperative_lines(), path)
+
+
+def test_numbers_are_bounded_and_non_finite_texts_are_missing_values() -> None:
+    """Issue 13, item 17: a finite 1e308 broke the plot's arithmetic; "inf"/"nan" are the writer's texts."""
+    costs = {"event": "costs", "tick": 1, "time": 0.5, "weights": {"eta": "inf"}, "costs": {"a": 1, "b": "nan"}}
+    costs["terms"] = {"R": {"a": "-inf", "b": 0.5}}
+    bb = {"event": "blackboard", "tick": 1, "time": 0.5, "values": {"robot_position": [1e308, 0, 0]}}
+    trace = parse_trace(lines(costs, bb))
+    sample = trace.costs[0]
+    assert (sample.weights, sample.costs, sample.terms) == ({}, {"a": 1.0}, {"R": {"b": 0.5}})
+    assert trace.world[0].robot_position is None
+    assert problems(lines({"event": "tick", "tick": 10**400, "time": 0})) == [
+        "t.jsonl:2:1: error[TRACE003]: 'tick' event: 'tick' is an integer of 1329 bits; "
+        "a trace's ticks are from 0 to 1e+12"
+    ]

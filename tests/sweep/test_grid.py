@@ -55,6 +55,12 @@ GRID_CASES: list[tuple[list[str], list[str]]] = [
     (["xi="], ["--grid:1:4: error[SWEEP001]: no values for 'xi'"]),
     (["xi=inf"], ["--grid:1:4: error[SWEEP001]: value 'inf' is not a finite number"]),
     (["eta=0", "eta=1"], ["--grid:2:1: error[SWEEP001]: weight 'eta' is swept twice"]),
+    # issue 13, item 17: weights are capped at 1e6 (as COST032), counts and numbers said compactly
+    (["eta=1e308"], ["--grid:1:5: error[SWEEP001]: a weight is at most 1e+06, got 1e+308"]),
+    (["rho=0:1e308:1e300"], ["--grid:1:7: error[SWEEP001]: a weight is at most 1e+06, got 1e+308"]),
+    (["eta=0:1:1e-300"], ["--grid:1:5: error[SWEEP001]: the range has about 1e+300 values (at most 100000)"]),
+    (["eta=-1e308:1:1"], ["--grid:1:5: error[SWEEP001]: weights must be >= 0, got -1e+308"]),
+    (["eta=" + "x" * 5000], ["--grid:1:5: error[SWEEP001]: value '" + "x" * 39 + "…' is not a number"]),
     (
         ["rh=0,1"],
         ["--grid:1:1: error[SWEEP002]: unknown weight 'rh' (weights: eta, rho, xi, upsilon); did you mean 'rho'?"],
@@ -72,6 +78,16 @@ SEED_CASES: list[tuple[str, list[str]]] = [
     ("5:2", ["--seeds:1:3: error[SWEEP005]: last seed 2 is below the first 5"]),
     ("1:2:3", ["--seeds:1:1: error[SWEEP005]: a seed range is FIRST:LAST, got '1:2:3'"]),
     ("1,1", ["--seeds:1:1: error[SWEEP005]: a seed is listed twice"]),
+    (
+        "9" * 5000,
+        ["--seeds:1:1: error[SWEEP005]: seed '" + "9" * 39 + "…' is above 9223372036854775807"],
+    ),
+    (
+        "9223372036854775808",
+        ["--seeds:1:1: error[SWEEP005]: seed '9223372036854775808' is above 9223372036854775807"],
+    ),
+    ("²", ["--seeds:1:1: error[SWEEP005]: seed '²' is not an integer >= 0"]),
+    ("0:99999999999", ["--seeds:1:1: error[SWEEP005]: the seed range has more than 100000 seeds"]),
 ]
 
 
