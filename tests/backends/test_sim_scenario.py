@@ -247,3 +247,18 @@ def test_parse_errors_are_sorted_by_line() -> None:
 def test_unknown_task_errors_are_sorted_by_line() -> None:
     text = "workers:\n  - id: w\n    intentions: [{at: 1, claim: gear9}]\ntasks: {gear8: {position: [0, 0, 0]}}\n"
     assert [(d.code, d.span.line) for d in diagnostics_of(text)] == [("SIM005", 3), ("SIM005", 4)]
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("period: 1.0e-300\n", "duration / period is about 3e+302 root ticks, more than 1000000"),
+        ("period: 0.00001\n", "duration / period is about 3e+07 root ticks, more than 1000000"),
+        ("noise: '" + "x" * 5000 + "'\n", "noise must be a finite number, got 'xxxx"),
+        ("seed: '" + "9" * 5000 + "'\n", "seed must be an integer, got '9999"),
+    ],
+)
+def test_messages_say_numbers_compactly(text: str, words: str) -> None:
+    """A period of 1e-300 printed a 300-digit tick count; a long value was echoed whole."""
+    (d,) = diagnostics_of(text)
+    assert words in d.message and len(d.message) < 200, d.message

@@ -175,6 +175,12 @@ def landmarks_for_stature(stature: float) -> tuple[float, float, float]:
     return (DEFAULT_LANDMARKS[0] * k, DEFAULT_LANDMARKS[1] * k, DEFAULT_LANDMARKS[2] * k)
 
 
+def _shown(value: object, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters: a message never echoes an unbounded value."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 class _Parser(LocatedYamlReader[Scenario]):
     """Walks the composed YAML node graph, collecting located diagnostics."""
 
@@ -191,7 +197,7 @@ class _Parser(LocatedYamlReader[Scenario]):
         for k, v in node.value:
             key = self.value(k)
             if not isinstance(key, str) or (keys and key not in keys):
-                self.err("SIM002", f"{what}: unknown key {key!r} (expected one of {', '.join(keys)})", k)
+                self.err("SIM002", f"{what}: unknown key {_shown(key)} (expected one of {', '.join(keys)})", k)
                 continue
             out.append((key, k, v))
         return out
@@ -202,16 +208,16 @@ class _Parser(LocatedYamlReader[Scenario]):
         """A finite number ≥ ``minimum`` (> 0 when ``positive``) and ≤ ``LIMITS[limit]``."""
         v = self.value(node)
         if not is_number(v):
-            self.err("SIM003", f"{what} must be a finite number, got {v!r}", node)
+            self.err("SIM003", f"{what} must be a finite number, got {_shown(v)}", node)
             return None
         if positive and v <= 0:
-            self.err("SIM004", f"{what} must be > 0, got {v!r}", node)
+            self.err("SIM004", f"{what} must be > 0, got {_shown(v)}", node)
             return None
         if v < minimum:
-            self.err("SIM004", f"{what} must be >= {minimum:g}, got {v!r}", node)
+            self.err("SIM004", f"{what} must be >= {minimum:g}, got {_shown(v)}", node)
             return None
         if v > LIMITS[limit]:
-            self.err("SIM009", f"{what} must be <= {LIMITS[limit]:g} (the maximum {limit}), got {v!r}", node)
+            self.err("SIM009", f"{what} must be <= {LIMITS[limit]:g} (the maximum {limit}), got {_shown(v)}", node)
             return None
         return float(v)
 
@@ -225,10 +231,10 @@ class _Parser(LocatedYamlReader[Scenario]):
         for item in node.value:
             v = self.value(item)
             if not is_number(v):
-                self.err("SIM003", f"{what}: {v!r} is not a finite number", item)
+                self.err("SIM003", f"{what}: {_shown(v)} is not a finite number", item)
                 return None
             if abs(v) > biggest:
-                self.err("SIM009", f"{what}: {v!r} is beyond ±{biggest:g} m (the maximum coordinate)", item)
+                self.err("SIM009", f"{what}: {_shown(v)} is beyond ±{biggest:g} m (the maximum coordinate)", item)
                 return None
             out.append(float(v))
         return (out[0], out[1], out[2])
@@ -238,7 +244,7 @@ class _Parser(LocatedYamlReader[Scenario]):
         if isinstance(node, yaml.ScalarNode):
             v = self.value(node)
             if isinstance(v, float) and not math.isfinite(v):
-                self.err("SIM003", f"{what}: {v!r} is not a finite number", node)
+                self.err("SIM003", f"{what}: {_shown(v)} is not a finite number", node)
                 return False
             return True
         if isinstance(node, yaml.SequenceNode):
@@ -250,7 +256,7 @@ class _Parser(LocatedYamlReader[Scenario]):
     def text(self, node: yaml.Node, what: str) -> str | None:
         v = self.value(node)
         if not isinstance(v, str) or not v:
-            self.err("SIM003", f"{what} must be a non-empty string, got {v!r}", node)
+            self.err("SIM003", f"{what} must be a non-empty string, got {_shown(v)}", node)
             return None
         return v
 
@@ -343,7 +349,9 @@ class _Parser(LocatedYamlReader[Scenario]):
                 claim_span = self.span(v)
                 ok = ok and claim is not None
             else:
-                self.err("SIM007", f"worker '{wid}': unknown intention key {key!r} (use at or after, and claim)", k)
+                self.err(
+                    "SIM007", f"worker '{wid}': unknown intention key {_shown(key)} (use at or after, and claim)", k
+                )
                 ok = False
         if not ok:
             return None
@@ -388,7 +396,7 @@ class _Parser(LocatedYamlReader[Scenario]):
             elif key == "policy":
                 p = self.value(v)
                 if p not in POLICIES:
-                    self.err("SIM007", f"worker '{wid}': unknown policy {p!r} (use {' or '.join(POLICIES)})", v)
+                    self.err("SIM007", f"worker '{wid}': unknown policy {_shown(p)} (use {' or '.join(POLICIES)})", v)
                 else:
                     fields["policy"] = p
             elif key == "intentions":
@@ -422,7 +430,7 @@ class _Parser(LocatedYamlReader[Scenario]):
             if period is not None and end < math.inf:
                 ratio = duration / period  # may be inf (period 5e-324): compared before any rounding
                 if ratio > LIMITS["ticks"]:
-                    many = f"{math.floor(ratio + 1e-9)}" if math.isfinite(ratio) else "beyond counting"
+                    many = f"about {ratio:.3g}" if math.isfinite(ratio) else "beyond counting"
                     self.err(
                         "SIM009",
                         f"duration / period is {many} root ticks, more than {int(LIMITS['ticks'])}:"
@@ -436,9 +444,9 @@ class _Parser(LocatedYamlReader[Scenario]):
             if key == "seed":
                 s = self.value(v)
                 if isinstance(s, bool) or not isinstance(s, int):
-                    self.err("SIM003", f"seed must be an integer, got {s!r}", v)
+                    self.err("SIM003", f"seed must be an integer, got {_shown(s)}", v)
                 elif abs(s) > MAX_SEED:
-                    self.err("SIM009", f"seed must be within ±{MAX_SEED} (a 64-bit integer), got {s!r}", v)
+                    self.err("SIM009", f"seed must be within ±{MAX_SEED} (a 64-bit integer), got {_shown(s)}", v)
                 else:
                     fields["seed"] = s
             elif key == "noise":
