@@ -347,12 +347,12 @@ class _Reader:
         """The field ``name`` of ``obj`` checked against ``kind``; None (and a diagnostic) if it is wrong."""
         event = obj.get("event")
         if name not in obj:
-            self.problem("TRACE003", f"'{event}' event without '{name}'")
+            self.problem("TRACE003", f"'{_cut(event)}' event without '{name}'")
             return None
         value = obj[name]
         if not _is_kind(value, kind):
             self.problem(
-                "TRACE003", f"'{event}' event: '{name}' must be {_KIND_NAMES[kind]}, not {_mismatch(value, kind)}"
+                "TRACE003", f"'{_cut(event)}' event: '{name}' must be {_KIND_NAMES[kind]}, not {_mismatch(value, kind)}"
             )
             return None
         return value
@@ -366,7 +366,7 @@ class _Reader:
             name, value = ("tick", tick) if not 0 <= tick <= MAX_TRACE_TIME else ("time", time)
             self.problem(
                 "TRACE003",
-                f"'{obj.get('event')}' event: '{name}' is {_compact(value)}; a trace's {name}s are from 0 to "
+                f"'{_cut(obj.get('event'))}' event: '{name}' is {_compact(value)}; a trace's {name}s are from 0 to "
                 f"{MAX_TRACE_TIME:g}",
             )
             return None
@@ -400,10 +400,12 @@ class _Reader:
 
     def start(self, obj: Mapping[str, Any]) -> None:
         if obj.get("event") != "start":
-            self.problem("TRACE004", f"the first event is '{obj.get('event')}', not 'start'")
+            self.problem("TRACE004", f"the first event is '{_cut(obj.get('event'))}', not 'start'")
             return
         if obj.get("version") != TRACE_VERSION:
-            self.problem("TRACE004", f"trace version {obj.get('version')!r} is not supported (only {TRACE_VERSION})")
+            self.problem(
+                "TRACE004", f"trace version {_cut(obj.get('version'))} is not supported (only {TRACE_VERSION})"
+            )
             return
         self.tree = str(obj.get("tree", ""))
         self.backend = str(obj.get("backend", ""))
@@ -418,7 +420,7 @@ class _Reader:
         checked: dict[str, dict[str, float]] = {}
         for term, values in terms.items():
             if not _is_kind(values, "numbers"):
-                self.problem("TRACE003", f"'costs' event: terms['{term}'] must map task ids to numbers")
+                self.problem("TRACE003", f"'costs' event: terms['{_cut(term)}'] must map task ids to numbers")
                 return
             checked[term] = _numbers(values)
         for task in costs:
@@ -452,7 +454,7 @@ class _Reader:
         if at is None or task is None or agent is None or phase is None:
             return
         if phase not in PHASES:
-            self.problem("TRACE003", f"'task' event: phase '{phase}' is not one of {', '.join(PHASES)}")
+            self.problem("TRACE003", f"'task' event: phase '{_cut(phase)}' is not one of {', '.join(PHASES)}")
             return
         self.task_ids.setdefault(task, None)
         self.tasks.append(TaskEvent(at[0], at[1], task, agent, phase))
@@ -585,7 +587,7 @@ def _mismatch(value: object, kind: str) -> str:
     """What ``value`` is, said so that it differs from what ``kind`` asks for."""
     if kind == "numbers" and isinstance(value, dict):
         key, item = next((k, v) for k, v in value.items() if not _is_value(v))
-        return f"an object whose '{key}' is {_json_name(item)}"
+        return f"an object whose '{_cut(key)}' is {_json_name(item)}"
     if kind == "position" and isinstance(value, list):
         if len(value) != 3:
             return f"a list of {len(value)}"
@@ -609,6 +611,14 @@ def _json_name(value: object) -> str:
     if isinstance(value, list):
         return "a list"
     return "an object"
+
+
+def _cut(value: object, limit: int = 60) -> str:
+    """``value`` as text, cut to ``limit`` characters (a string as is, anything else as its repr)."""
+    if isinstance(value, int) and value.bit_length() > 200:
+        return f"an integer of {value.bit_length()} bits"
+    text = value if isinstance(value, str) else repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 def _compact(value: float) -> str:

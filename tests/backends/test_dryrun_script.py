@@ -126,3 +126,10 @@ def test_a_world_position_beyond_the_bound_is_located(text: str) -> None:
 def test_positions_within_the_bound_and_other_keys_read() -> None:
     s = parse_script_text("blackboard:\n  robot_position: [1.0e+6, -1.0e+6, 0]\n  other: [1.0e+308]\n")
     assert s.blackboard == {"robot_position": [1.0e6, -1.0e6, 0], "other": [1.0e308]}
+
+
+def test_messages_never_echo_an_unbounded_value() -> None:
+    with pytest.raises(DiagnosticError) as info:
+        parse_script_text("period_ms: '" + "9" * 5000 + "'\nticks: '" + "x" * 5000 + "'\n", "p.yaml")
+    assert len(info.value.diagnostics) == 2
+    assert all(len(d.message) < 200 for d in info.value.diagnostics), info.value.diagnostics

@@ -207,3 +207,11 @@ def test_numbers_are_bounded_and_non_finite_texts_are_missing_values() -> None:
         "t.jsonl:2:1: error[TRACE003]: 'tick' event: 'tick' is an integer of 1329 bits; "
         "a trace's ticks are from 0 to 1e+12"
     ]
+
+
+def test_messages_never_echo_an_unbounded_value() -> None:
+    task = {"event": "task", "tick": 1, "time": 0, "task": "a", "agent": "r", "phase": "x" * 3000}
+    (message,) = problems(lines(task))
+    assert "phase 'xxx" in message and len(message) < 200
+    (message,) = problems(['{"event":"start","version":' + "9" * 1000 + "}"])
+    assert "trace version an integer of 3322 bits is not supported" in message and len(message) < 200

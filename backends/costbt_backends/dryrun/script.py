@@ -48,6 +48,12 @@ _POSITION_KEYS = frozenset({ROBOT_POSITION, HUMAN_POSITION})
 _TOP_KEYS = {"tick_mode", "ticks", "default", "leaves", "blackboard", "events", "period_ms"}
 
 
+def _shown(value: object, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters: a message never echoes an unbounded value."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 @dataclass(frozen=True)
 class ScriptEvent:
     """Before or after root tick call ``tick``: write ``set`` to the root blackboard, or halt the tree."""
@@ -89,7 +95,7 @@ class _Parser(LocatedYamlReader[DryRunScript]):
     def positive_int(self, node: yaml.Node, what: str) -> int | None:
         v = self.value(node)
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            self.err("DRY005", f"{what} must be a positive integer, got {v!r}", node)
+            self.err("DRY005", f"{what} must be a positive integer, got {_shown(v)}", node)
             return None
         return v
 
@@ -128,7 +134,7 @@ class _Parser(LocatedYamlReader[DryRunScript]):
             if key == "kind":
                 kv = self.value(v)
                 if kv not in ("action", "condition"):
-                    self.err("DRY002", f"leaf '{name}': kind must be action or condition, got {kv!r}", v)
+                    self.err("DRY002", f"leaf '{name}': kind must be action or condition, got {_shown(kv)}", v)
                 else:
                     kind = str(kv)
             elif key == "returns":
@@ -203,7 +209,9 @@ class _Parser(LocatedYamlReader[DryRunScript]):
             elif key == "period_ms":
                 p = self.value(v)
                 if not is_number(p) or not 0 <= p <= MAX_PERIOD_MS:
-                    msg = f"period_ms must be a number of milliseconds from 0 to {MAX_PERIOD_MS} (a day), got {p!r}"
+                    msg = (
+                        f"period_ms must be a number of milliseconds from 0 to {MAX_PERIOD_MS} (a day), got {_shown(p)}"
+                    )
                     self.err("DRY002", msg, v)
                 else:
                     fields["period"] = float(p) / 1000.0
