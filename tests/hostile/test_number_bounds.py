@@ -9,7 +9,11 @@ line (or a run-time error naming the key and the bound), never a traceback or ex
 from __future__ import annotations
 
 import json
+import math
+import os
 import re
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -142,3 +146,38 @@ def test_the_non_finite_texts_the_trace_writer_writes_are_read(
     trace.write_text("\n".join(lines) + "\n", encoding="utf-8")
     code, out = _run("plot", str(trace), "-o", str(tmp_path / "p"))
     assert code == 0, out
+
+
+@pytest.mark.parametrize("period", [math.inf, 1e300, math.nan, 86_400.5, 0.0])
+def test_the_ros2_period_is_bounded(period: float) -> None:
+    """`--backend ros2 --period inf` reached `pause.wait(inf)`: OverflowError at tick 2 (RUN001, exit 4)."""
+    from costbt_backends.ros2.backend import run_options
+    from costbt_dsl.backend import RunOptions, RunRequest
+
+    with pytest.raises(
+        ValueError, match=r"the ros2 period must be a positive number of seconds, got .* \(at most 86400\)"
+    ):
+        run_options(RunRequest(RunOptions(), extra={"period": period}))
+    assert run_options(RunRequest(RunOptions(), extra={"period": 86_400.0})).period == 86_400.0
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "words"),
+    [
+        ("--speed", "nan", "--speed must be > 0 and at most 1000"),
+        ("--speed", "inf", "--speed must be > 0 and at most 1000"),
+        ("--speed", "-1", "--speed must be > 0 and at most 1000"),
+        ("--period", "nan", "--period must be wall seconds from 0.001 to 86400"),
+        ("--period", "0", "--period must be wall seconds from 0.001 to 86400"),
+        ("--period", "-1", "--period must be wall seconds from 0.001 to 86400"),
+        ("--period", "1e300", "--period must be wall seconds from 0.001 to 86400"),
+    ],
+)
+def test_the_robot_process_bounds_speed_and_period(option: str, value: str, words: str) -> None:
+    """--speed nan/inf raised CellError at the first step (a traceback); --period nan made stop.wait raise,
+    --period 0 or below busy-looped. Now each is a usage error (exit 2) before anything starts."""
+    tree, scenario = PAPER / "experiment.xml", PAPER / "cooperative.scenario.yaml"
+    cmd = [sys.executable, "-m", "costbt_backends.ros2.robot", "--tree", str(tree), "--scenario", str(scenario)]
+    done = subprocess.run([*cmd, option, value], capture_output=True, text=True, timeout=60, env=dict(os.environ))
+    assert done.returncode == 2, done.stderr
+    assert words in done.stderr and "Traceback" not in done.stderr

@@ -235,7 +235,8 @@ def run_options(request: RunRequest) -> RunOptions:
 
     Raises:
         DiagnosticError: the scenario file is invalid (its located ``SIM0xx`` diagnostics).
-        ValueError: ``extra["period"]`` is not a positive number of seconds.
+        ValueError: ``extra["period"]`` is not a number of seconds in (0, 86400] (a day, as a scenario's
+            ``period``: an infinite or huge period made the tick's wait raise OverflowError).
     """
     opts = request.options
     period, tick_mode = opts.period, opts.tick_mode
@@ -247,9 +248,13 @@ def run_options(request: RunRequest) -> RunOptions:
         if scenario.tick_mode is not None and not request.tick_mode_given:
             tick_mode = scenario.tick_mode
     if "period" in request.extra:
+        from costbt_backends.sim.scenario import LIMITS
+
         period = float(request.extra["period"])  # type: ignore[arg-type]
-        if not 0.0 < period < math.inf:
-            raise ValueError(f"the ros2 period must be a positive number of seconds, got {period!r}")
+        if not (math.isfinite(period) and 0.0 < period <= LIMITS["time"]):
+            raise ValueError(
+                f"the ros2 period must be a positive number of seconds, got {period!r} (at most {LIMITS['time']:g})"
+            )
     return RunOptions(ticks=opts.ticks, until_done=opts.until_done, tick_mode=tick_mode, period=period)
 
 

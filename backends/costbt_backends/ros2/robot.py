@@ -305,8 +305,13 @@ def _main(argv: list[str] | None) -> int:
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--action", default="/costbt/execute_task")
     args = parser.parse_args(argv)
-    if args.speed <= 0:
-        parser.error("--speed must be > 0")
+    # Bounded where read: NaN or inf made the first cell step raise (a traceback), a NaN period made
+    # stop.wait raise, a period <= 0 busy-looped. The period bounds are `costbt run`'s and a scenario's.
+    max_speed, min_period, max_period = 1000.0, 0.001, 86_400.0
+    if not 0.0 < args.speed <= max_speed:  # also false for NaN
+        parser.error(f"--speed must be > 0 and at most {max_speed:g} virtual seconds per wall second, got {args.speed}")
+    if args.period is not None and not min_period <= args.period <= max_period:
+        parser.error(f"--period must be wall seconds from {min_period:g} to {max_period:g}, got {args.period}")
     try:
         scenario = load_scenario(args.scenario)
         seed = args.seed if args.seed is not None else (scenario.seed or 0)
