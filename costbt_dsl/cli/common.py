@@ -8,7 +8,7 @@ import os
 import sys
 from collections.abc import Callable, Collection, Iterable
 from enum import Enum
-from typing import IO, TYPE_CHECKING, Annotated, NoReturn, ParamSpec, TypeVar, cast
+from typing import TYPE_CHECKING, Annotated, NoReturn, ParamSpec, TypeVar
 
 import typer
 
@@ -222,11 +222,6 @@ def check_trace_option(trace: str | None, option: str = "--trace") -> None:
     """An empty ``--trace`` is a usage error (exit 2): it used to write nothing, silently."""
     if trace is not None and not trace.strip():
         usage_error(f"{option} needs a file name (got an empty one)")
-
-
-def open_trace(stack: contextlib.ExitStack, path: str, fmt: OutputFormat, inputs: Iterable[str] = ()) -> IO[str]:
-    """:func:`open_trace_file` as a text stream written from the start, whose writes raise an OSError."""
-    return cast("IO[str]", open_trace_file(stack, path, fmt, inputs, strict=True))
 
 
 def open_trace_file(

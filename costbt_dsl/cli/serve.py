@@ -9,15 +9,17 @@ the QR code).
 from __future__ import annotations
 
 import contextlib
+import functools
 import ipaddress
 import signal
 import socket
 import sys
-from typing import IO, Annotated
+from typing import IO, TYPE_CHECKING, Annotated, cast
 
 import typer
 
 from costbt_dsl.cli.common import (
+    EXIT_INVALID,
     EXIT_OK,
     AllowUnknownOption,
     NodesOption,
@@ -28,11 +30,15 @@ from costbt_dsl.cli.common import (
     load_backend,
     load_for_run,
     make_factory,
-    open_trace,
+    open_trace_file,
     print_diagnostics,
+    trace_write_failure,
     usage_error,
 )
 from costbt_dsl.diagnostics import SourceSpan, error
+
+if TYPE_CHECKING:
+    from costbt_dsl.runtime.trace import TraceFile
 
 __all__ = ["serve"]
 
@@ -44,7 +50,12 @@ def serve(
     file: Annotated[str, typer.Argument(help="The document to run.", metavar="FILE")],
     backend: Annotated[str, typer.Option("--backend", help="sim, or ros2 (a ROS 2 robot over Cyclone DDS).")] = "sim",
     scenario: Annotated[
-        str | None, typer.Option("--scenario", help="sim scenario (YAML); on ros2 its workers and period.")
+        str | None,
+        typer.Option(
+            "--scenario",
+            help="Scenario (YAML): the sim's cell; on ros2 applied as by costbt run (workers, period, tasks, "
+            "blackboard, landmarks).",
+        ),
     ] = None,
     host: Annotated[
         str, typer.Option("--host", help="Address to listen on; anything but loopback needs the printed token.")
@@ -107,14 +118,19 @@ def serve(
         stack.callback(sock.close)
         inputs = [file, *(f for f in (scenario,) if f), *(nodes or ())]
         inputs.extend(d.path for d in doc.all_documents())
-        tee: IO[str] | None = open_trace(stack, trace, fmt, inputs) if trace else None
+        # held: the file keeps its content until the session (the scenario) is accepted; strict: the
+        # fan-out hears a write failure where it happens, drops the trace and the run goes on
+        stream = open_trace_file(stack, trace, fmt, inputs, held=True, strict=True) if trace else None
         drawing = draw_tree(graph)
         state = LiveState([t.id for t in doc.task_list()], (), main, backend)
-        fanout = TraceFanout(state, tee)
+        failed = functools.partial(_trace_failed, stream, fmt)
+        fanout = TraceFanout(state, cast("IO[str] | None", stream), on_tee_error=failed)
         try:
             session = guarded(lambda: open_session(backend, loaded, options, fanout), fmt)
         except SessionUnavailable as exc:
             usage_error(str(exc))
+        if stream is not None:
+            fanout.to_tee(stream.begin)  # before the first tick: the ticker starts with the server
         state.workers = session.info.workers
         state.presence_settable = session.info.presence_settable
         token = new_token()
@@ -131,7 +147,15 @@ def serve(
         how = "the run had ended" if session.ended_by_itself else "the tree was halted"
         sys.stdout.write(f"stopped: {how} after {state.tick} tick(s)\n")
         sys.stdout.flush()
-    raise typer.Exit(EXIT_OK)
+    raise typer.Exit(EXIT_OK if fanout.tee_error is None else EXIT_INVALID)
+
+
+def _trace_failed(stream: TraceFile | None, fmt: OutputFormat, _exc: OSError) -> None:
+    """Say once, when it happens, that the trace stopped (RUN006); the run and the server go on, exit 1 at the end."""
+    failure = trace_write_failure(stream)
+    if failure is not None:
+        print_diagnostics([failure], fmt)
+        sys.stderr.flush()
 
 
 def _announce(

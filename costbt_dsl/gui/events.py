@@ -19,6 +19,7 @@ from __future__ import annotations
 import asyncio
 import json
 import threading
+from collections.abc import Callable
 from typing import IO, Any
 
 from costbt_dsl.gui.live_state import LiveState
@@ -72,16 +73,29 @@ class Subscription:
 class TraceFanout:
     """A write-only text stream that splits the trace into events for the state and the pages.
 
+    An ``OSError`` while writing the tee (a full disk, a FIFO whose reader went away) never reaches
+    the run: the tee is dropped, the error kept in :attr:`tee_error` and ``on_tee_error`` called
+    once (on the thread that wrote); the run and the pages go on without the trace.
+
     Args:
         state: the state to fold events into.
         tee: where the trace also goes (the ``--trace`` file), or None.
         queue_batches: the bound of each subscriber's queue.
+        on_tee_error: called once with the first OSError of the tee.
     """
 
-    def __init__(self, state: LiveState, tee: IO[str] | None = None, queue_batches: int = QUEUE_BATCHES) -> None:
+    def __init__(
+        self,
+        state: LiveState,
+        tee: IO[str] | None = None,
+        queue_batches: int = QUEUE_BATCHES,
+        on_tee_error: Callable[[OSError], None] | None = None,
+    ) -> None:
         self.state = state
         self.tee = tee
+        self.tee_error: OSError | None = None
         self.queue_batches = queue_batches
+        self._on_tee_error = on_tee_error
         self._buffer = ""
         self._subs: list[Subscription] = []
         self._lock = threading.Lock()
@@ -102,9 +116,9 @@ class TraceFanout:
         lines = [line for line in head.split("\n") if line.strip()]
         if not lines:
             return
-        if self.tee is not None:
-            self.tee.write("\n".join(lines) + "\n")
-            self.tee.flush()
+        tee = self.tee
+        if tee is not None:
+            self.to_tee(lambda: (tee.write("\n".join(lines) + "\n"), tee.flush()))
         events: list[dict[str, Any]] = [json.loads(line) for line in lines]
         self._seq += 1
         self.state.apply(events, self._seq)
@@ -115,6 +129,18 @@ class TraceFanout:
     def writable(self) -> bool:
         """A stream one can write to."""
         return True
+
+    def to_tee(self, action: Callable[[], object]) -> None:
+        """Run ``action`` on the tee (a write, a flush, a held trace's ``begin``); an OSError drops the tee."""
+        if self.tee is None:
+            return
+        try:
+            action()
+        except OSError as exc:
+            self.tee = None
+            self.tee_error = exc
+            if self._on_tee_error is not None:
+                self._on_tee_error(exc)
 
     # -- the subscriber side -----------------------------------------------------------------
     def subscribe(self, loop: asyncio.AbstractEventLoop) -> Subscription:

@@ -241,6 +241,10 @@ def test_help_has_an_example() -> None:
     assert "Example:" in result.output and "costbt serve trees/paper/experiment.xml" in result.output
     for option in ("--backend", "--scenario", "--host", "--port", "--speed", "--trace"):
         assert option in result.output
+    # ros2 applies the whole scenario (task positions, blackboard:, landmarks), not only workers and period
+    flat = " ".join(result.output.split())
+    assert "only its workers" not in flat and "its workers and period" not in flat
+    assert "blackboard" in flat and "landmarks" in flat
 
 
 def test_an_empty_trace_or_one_naming_an_input_is_refused(tmp_path: Path) -> None:
@@ -266,3 +270,70 @@ def test_an_empty_trace_or_one_naming_an_input_is_refused(tmp_path: Path) -> Non
     assert clash.returncode == 1, clash.stdout + clash.stderr
     assert f"{scenario}:1:1: error[RUN004]" in clash.stderr and "Traceback" not in clash.stderr
     assert scenario.read_bytes() == before
+
+
+def test_a_refused_scenario_leaves_the_trace_untouched(tmp_path: Path) -> None:
+    """The trace was emptied (or created empty) before the scenario was checked (issue 13)."""
+    bad = tmp_path / "bad.scenario.yaml"
+    bad.write_text("workers: 5\n", "utf-8")
+    keep = tmp_path / "keep.jsonl"
+    keep.write_text("keepme\n", "utf-8")
+    new = tmp_path / "new.jsonl"
+    for trace in (keep, new):
+        r = _run(str(EXPERIMENT), "--scenario", str(bad), "--port", "0", "--trace", str(trace))
+        assert r.returncode == 1 and f"{bad}:1:10: error[SIM003]" in r.stderr, r.stderr
+    assert keep.read_text("utf-8") == "keepme\n"
+    assert not new.exists()
+
+
+def _run_out_of_time(sp: ServeProcess, timeout: float = 60.0) -> None:
+    """Wait until the page says the run is over."""
+    base = sp.wait_url().rstrip("/")
+    with httpx.Client(base_url=base, timeout=10) as c:
+        deadline = time.monotonic() + timeout
+        while not c.get("/api/state").json()["over"]:
+            assert time.monotonic() < deadline, "the run never ended"
+            time.sleep(0.1)
+
+
+def test_a_trace_that_cannot_be_written_is_run006_and_exit_1(tmp_path: Path) -> None:
+    """/dev/full was an internal error (exit 70); the run and the server go on without the trace."""
+    short = tmp_path / "short.scenario.yaml"
+    short.write_text(SCENARIO.read_text("utf-8").replace("duration: 3600", "duration: 2"), "utf-8")
+    p = ServeProcess(str(EXPERIMENT), "--scenario", str(short), "--port", "0", "--speed", "20", "--trace", "/dev/full")
+    try:
+        _run_out_of_time(p)
+        code, out, err = p.stop(signal.SIGTERM)
+    finally:
+        p.kill()
+    assert code == 1, (out, err)
+    assert "Traceback" not in err and "internal error" not in err
+    assert err.count("error[RUN006]") == 1 and "/dev/full:1:1: error[RUN006]: cannot write the trace" in err, err
+    assert re.search(r"stopped: the run had ended after \d+ tick\(s\)", out), out
+    assert "a node raised" not in out + err
+
+
+def test_a_trace_reader_that_goes_away_mid_run_is_run006(tmp_path: Path) -> None:
+    """A FIFO whose reader stops mid-run: the run was over, "a node raised: BrokenPipeError", exit 0."""
+    fifo = tmp_path / "trace.fifo"
+    os.mkfifo(fifo)
+    reader = subprocess.Popen(["head", "-c", "3000", str(fifo)], stdout=subprocess.DEVNULL)
+    short = tmp_path / "short.scenario.yaml"
+    short.write_text(SCENARIO.read_text("utf-8").replace("duration: 3600", "duration: 20"), "utf-8")
+    try:
+        time.sleep(0.2)  # the reader opens the FIFO first (serve refuses a FIFO nobody reads)
+        p = ServeProcess(
+            str(EXPERIMENT), "--scenario", str(short), "--port", "0", "--speed", "50", "--trace", str(fifo)
+        )
+        try:
+            _run_out_of_time(p)
+            code, out, err = p.stop(signal.SIGTERM)
+        finally:
+            p.kill()
+    finally:
+        reader.kill()
+        reader.wait(30)
+    assert code == 1, (out, err)
+    assert "Traceback" not in err and "a node raised" not in out + err, (out, err)
+    assert err.count("error[RUN006]") == 1 and f"{fifo}:1:1: error[RUN006]: cannot write the trace" in err, err
+    assert re.search(r"stopped: the run had ended after \d+ tick\(s\)", out), out
