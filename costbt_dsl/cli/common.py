@@ -220,8 +220,13 @@ def load_for_run(
 
 def check_trace_option(trace: str | None, option: str = "--trace") -> None:
     """An empty ``--trace`` is a usage error (exit 2): it used to write nothing, silently."""
-    if trace is not None and not trace.strip():
-        usage_error(f"{option} needs a file name (got an empty one)")
+    check_path_option(trace, option)
+
+
+def check_path_option(value: object, option: str, what: str = "a file name") -> None:
+    """An empty path option (``--plots ''``, ``-o ''``) is a usage error (exit 2), not a silent no-op."""
+    if value is not None and not str(value).strip():
+        usage_error(f"{option} needs {what} (got an empty one)")
 
 
 def open_trace_file(
@@ -284,14 +289,33 @@ def read_document(path: str) -> Document:
     return document
 
 
-def write_text(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` (folders made, ``\\n`` line ends); a failure prints one line and exits 3."""
+def write_text(path: str, text: str, inputs: Iterable[str] = ()) -> None:
+    """Write ``text`` to ``path`` (folders made, ``\\n`` line ends), never into an input, a FIFO or a device.
+
+    A refusal or a failure is one located line (``OUT001``–``OUT003``, :mod:`costbt_dsl.cli.output`)
+    and exit 1; an existing file is untouched by a refusal.
+    """
+    from costbt_dsl.cli.output import OutputError, write_output
+
     try:
-        directory = os.path.dirname(path)
-        if directory:
-            os.makedirs(directory, exist_ok=True)
-        with open(path, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-    except OSError as exc:
-        sys.stderr.write(f"error: cannot write {path}: {exc.strerror or exc}\n")
-        raise typer.Exit(EXIT_FAILURE) from None
+        write_output(path, text.encode("utf-8"), inputs)
+    except OutputError as exc:
+        fail([error(exc.code, exc.message, SourceSpan(path, 1, 1))])
+
+
+def check_output_file(path: str, inputs: Iterable[str] = ()) -> None:
+    """Refuse ``path`` for a file another program writes (not regular, an input: one located line, exit 1)."""
+    from costbt_dsl.cli.output import OutputError, check_output
+
+    try:
+        check_output(path, inputs)
+    except OutputError as exc:
+        fail([error(exc.code, exc.message, SourceSpan(path, 1, 1))])
+
+
+def document_inputs(file: str | None, document: Document | None, *others: str | None) -> list[str]:
+    """Every file a command reads: ``file``, the document's includes, and the other files given."""
+    out = [f for f in (file, *others) if f]
+    if document is not None:
+        out.extend(d.path for d in document.all_documents())
+    return out

@@ -18,11 +18,15 @@ from costbt_dsl.cli.common import (
     EXIT_INVALID,
     AllowUnknownOption,
     NodesOption,
+    check_output_file,
+    check_path_option,
+    document_inputs,
     fail,
     guarded,
     make_factory,
     print_diagnostics,
     usage_error,
+    write_text,
 )
 from costbt_dsl.diagnostics import SourceSpan, error
 
@@ -47,12 +51,13 @@ EMITS: dict[str, str] = {
 
 
 def load_tree_graph(
-    path: str, allow_unknown: bool = False, nodes: list[str] | None = None
+    path: str, allow_unknown: bool = False, nodes: list[str] | None = None, verb: str = "compile"
 ) -> tuple[Loaded, nx.DiGraph]:
     """Load and validate ``path`` (node types: the built-ins, installed packages and ``nodes``) and build
     its tree graph; on errors print them and exit 1.
 
-    Warnings are printed to stderr and do not stop the command.
+    Warnings are printed to stderr and do not stop the command. ``verb`` says what the command
+    does with the tree ("compile", "draw"), for a document that defines none (BLD001).
     """
     from costbt_dsl.compile.graph import graph_from_loaded
 
@@ -61,7 +66,7 @@ def load_tree_graph(
     print_diagnostics([*factory.diagnostics, *loaded.diagnostics])
     if not loaded.ok or loaded.document is None or loaded.main_tree is None:
         if loaded.ok:  # nothing to draw: no error was reported, so say why (located, with its code)
-            fail([error("BLD001", "no main tree to compile: the document defines no tree", SourceSpan(path, 1, 1))])
+            fail([error("BLD001", f"no main tree to {verb}: the document defines no tree", SourceSpan(path, 1, 1))])
         raise typer.Exit(EXIT_INVALID)
     doc, main = loaded.document, loaded.main_tree
     graph = guarded(lambda: graph_from_loaded(doc, loaded.catalogue, main))
@@ -96,9 +101,9 @@ def compile_cmd(
     file: Annotated[
         str, typer.Argument(help="The document to compile (.xml, .yaml, .cbt or .graph.json).", metavar="FILE")
     ],
-    out_dir: Annotated[
-        Path, typer.Option("-o", "--output", help="Directory for the outputs (created if missing).", metavar="DIR")
-    ] = Path("."),
+    out: Annotated[
+        str, typer.Option("-o", "--output", help="Directory for the outputs (created if missing).", metavar="DIR")
+    ] = ".",
     emit: Annotated[
         str, typer.Option("--emit", help="Comma-separated outputs: " + ",".join(EMITS) + ".", metavar="LIST")
     ] = "graph",
@@ -111,8 +116,9 @@ def compile_cmd(
     runnable with `costbt run`), dot → .dot, svg → .svg, png → .png (through graphviz's `dot`),
     mermaid → .mmd, xml → .xml, yaml → .yaml, cbt → .cbt (the DSL), nodes → .nodes.xml (a Groot2
     palette), xsd → .xsd (the schema of the document's XML, with costbt-xml-1.xsd, the extension
-    schema it imports, beside it). The written paths are printed, one per line. An output never
-    replaces FILE itself.
+    schema it imports, beside it). The written paths are printed, one per line. An output is a
+    regular file only (a FIFO or a device there is refused), and never replaces FILE, a file it
+    includes or a --nodes file.
 
     Example:
 
@@ -125,53 +131,57 @@ def compile_cmd(
     from costbt_dsl.schema.xsd import document_xsd, render_xsd
     from costbt_dsl.schema.xsd_costbt import COSTBT_XSD_FILE, costbt_xsd
 
+    check_path_option(out, "-o/--output", "a directory name")
+    out_dir = Path(out)
     wanted = parse_emit(emit)
     loaded, graph = load_tree_graph(file, allow_unknown, nodes)
     document = loaded.document
     assert document is not None  # load_tree_graph exits otherwise
+    inputs = document_inputs(file, document, *(nodes or ()))
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        sys.stderr.write(f"{out_dir}: error: cannot create the output directory: {exc.strerror or exc}\n")
-        raise typer.Exit(EXIT_INVALID) from None
+        message = f"cannot create the output directory: {exc.strerror or exc}"
+        fail([error("OUT001", message, SourceSpan(str(out_dir), 1, 1))])
     stem = Path(file).name.split(".")[0] or "tree"
     dot_text: str | None = None
     for what in wanted:
         companion: Path | None = None  # a second file an output needs beside it
         target = out_dir / (stem + EMITS[what])
-        if target.resolve() == Path(file).resolve():
-            sys.stderr.write(f"{target}: error: --emit {what} would overwrite the input; use another -o DIR\n")
-            raise typer.Exit(EXIT_INVALID)
-        try:
-            if what == "graph":
-                data = dump_graph(graph, document)
-                target.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", "utf-8")
-            elif what == "xml":
-                target.write_text(write_xml(document), "utf-8")
-            elif what == "yaml":
-                target.write_text(write_yaml(document), "utf-8")
-            elif what == "cbt":
-                target.write_text(write_cbt(document), "utf-8")
-            elif what == "xsd":
-                target.write_text(render_xsd(document_xsd(document, loaded.catalogue)), "utf-8")
-                companion = out_dir / COSTBT_XSD_FILE
-                companion.write_text(render_xsd(costbt_xsd()), "utf-8")
-            elif what == "mermaid":
-                target.write_text(to_mermaid(graph), "utf-8")
-            elif what == "nodes":
-                target.write_text(palette_text(loaded), "utf-8")
-            else:
-                dot_text = dot_text if dot_text is not None else to_dot(graph)
-                if what == "dot":
-                    target.write_text(dot_text, "utf-8")
-                else:
-                    render_dot(dot_text, what, target)
-        except RenderError as exc:
-            sys.stderr.write(f"{target}: error: {exc}\n")
-            raise typer.Exit(EXIT_INVALID) from None
-        except OSError as exc:
-            sys.stderr.write(f"{target}: error: cannot write: {exc.strerror or exc}\n")
-            raise typer.Exit(EXIT_INVALID) from None
+        text: str | None = None
+        if what == "graph":
+            text = json.dumps(dump_graph(graph, document), indent=1, ensure_ascii=False) + "\n"
+        elif what == "xml":
+            text = write_xml(document)
+        elif what == "yaml":
+            text = write_yaml(document)
+        elif what == "cbt":
+            text = write_cbt(document)
+        elif what == "xsd":
+            text = render_xsd(document_xsd(document, loaded.catalogue))
+            companion = out_dir / COSTBT_XSD_FILE
+        elif what == "mermaid":
+            text = to_mermaid(graph)
+        elif what == "nodes":
+            text = palette_text(loaded)
+        else:
+            dot_text = dot_text if dot_text is not None else to_dot(graph)
+            text = dot_text if what == "dot" else None
+        if text is not None:
+            write_text(str(target), text, inputs)
+        else:  # graphviz writes the file: check it first
+            check_output_file(str(target), inputs)
+            try:
+                render_dot(dot_text or "", what, target)
+            except RenderError as exc:
+                sys.stderr.write(f"{target}: error: {exc}\n")
+                raise typer.Exit(EXIT_INVALID) from None
+            except OSError as exc:
+                fail(
+                    [error("OUT001", f"cannot write the output: {exc.strerror or exc}", SourceSpan(str(target), 1, 1))]
+                )
+        if companion is not None:
+            write_text(str(companion), render_xsd(costbt_xsd()), inputs)
         sys.stdout.write(f"{target}\n")
         if companion is not None:
             sys.stdout.write(f"{companion}\n")

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import OutputFileOption, read_document, write_text
+from costbt_dsl.cli.common import OutputFileOption, check_path_option, document_inputs, read_document, write_text
 
 
 class Syntax(str, Enum):
@@ -29,7 +29,8 @@ def convert(
     Trees, node models, includes (referenced, not inlined), tasks, the cost model, the weight schedule,
     comments and the order of attributes are kept. A file that cannot be read is reported as
     PATH:LINE:COL: error[CODE]: message lines and the command exits 1; warnings are printed and the
-    conversion goes on.
+    conversion goes on. -o writes a regular file only (never a FIFO or a device), and never one of
+    the files read (FILE or an included file): each refused as one located line, exit 1.
 
     Example:
 
@@ -39,10 +40,11 @@ def convert(
     """
     from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
 
+    check_path_option(output, "-o/--output")
     document = read_document(file)
     writers = {Syntax.xml: write_xml, Syntax.yaml: write_yaml, Syntax.cbt: write_cbt}
     text = writers[to](document)
     if output is None:
         sys.stdout.write(text)
         return
-    write_text(output, text)
+    write_text(output, text, document_inputs(file, document))

@@ -9,8 +9,20 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, AllowUnknownOption, NodesOption, guarded, usage_error
+from costbt_dsl.cli.common import (
+    EXIT_INVALID,
+    AllowUnknownOption,
+    NodesOption,
+    check_output_file,
+    check_path_option,
+    document_inputs,
+    fail,
+    guarded,
+    usage_error,
+    write_text,
+)
 from costbt_dsl.cli.compile import load_tree_graph
+from costbt_dsl.diagnostics import SourceSpan, error
 from costbt_dsl.render.layout import COLLAPSE_THRESHOLD, Style
 
 #: Output suffixes ``-o`` accepts.
@@ -22,7 +34,7 @@ def diagram(
         str, typer.Argument(help="The document to draw (.xml, .yaml, .cbt or .graph.json).", metavar="FILE")
     ],
     out: Annotated[
-        Path | None,
+        str | None,
         typer.Option(
             "-o",
             "--output",
@@ -75,7 +87,9 @@ def diagram(
     from costbt_dsl.render.mermaid import to_mermaid
     from costbt_dsl.render.overlay import read_overlay
 
-    suffix = out.suffix.lower() if out is not None else ".dot"
+    check_path_option(out, "-o/--output")
+    check_path_option(trace, "--trace")
+    suffix = Path(out).suffix.lower() if out is not None else ".dot"
     if suffix not in SUFFIXES:
         usage_error(f"cannot tell the format of '{out}': use one of {' '.join(SUFFIXES)}")
     if style not in Style.__members__:
@@ -84,7 +98,7 @@ def diagram(
         usage_error("--collapse and --expand exclude each other")
     if (trace is None) != (at is None):
         usage_error("--trace and --at go together: --trace T.jsonl --at TICK")
-    _, graph = load_tree_graph(file, allow_unknown, nodes)
+    loaded, graph = load_tree_graph(file, allow_unknown, nodes, verb="draw")
     overlay = None
     if trace is not None and at is not None:
         path, tick = trace, at
@@ -95,17 +109,18 @@ def diagram(
     if out is None:
         sys.stdout.write(text)
         return
-    try:
-        if suffix in (".dot", ".mmd"):
-            out.write_text(text, "utf-8")
-        else:
-            render_dot(text, suffix[1:], out)
-    except RenderError as exc:
-        sys.stderr.write(f"{out}: error: {exc}\n")
-        raise typer.Exit(EXIT_INVALID) from None
-    except OSError as exc:
-        sys.stderr.write(f"{out}: error: cannot write: {exc.strerror or exc}\n")
-        raise typer.Exit(EXIT_INVALID) from None
+    inputs = document_inputs(file, loaded.document, trace, *(nodes or ()))
+    if suffix in (".dot", ".mmd"):
+        write_text(out, text, inputs)
+    else:  # graphviz writes the file: check it first
+        check_output_file(out, inputs)
+        try:
+            render_dot(text, suffix[1:], Path(out))
+        except RenderError as exc:
+            sys.stderr.write(f"{out}: error: {exc}\n")
+            raise typer.Exit(EXIT_INVALID) from None
+        except OSError as exc:
+            fail([error("OUT001", f"cannot write the output: {exc.strerror or exc}", SourceSpan(out, 1, 1))])
     sys.stdout.write(f"{out}\n")
 
 

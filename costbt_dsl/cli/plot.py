@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import OutputFormat, fail, guarded, print_diagnostics
+from costbt_dsl.cli.common import OutputFormat, check_path_option, fail, guarded, print_diagnostics
 from costbt_dsl.diagnostics import has_errors, render_concise, sort_key
 from costbt_dsl.ir.document import Document
 
@@ -50,6 +50,8 @@ def plot(
     from costbt_dsl.plot.write import plot_trace
     from costbt_dsl.sweep.metrics import run_metrics
 
+    check_path_option(out, "-o/--out", "a folder name")
+    check_path_option(tree, "--tree")
     document = load_tasks_document(tree, fmt) if tree else None
     parsed = guarded(lambda: read_trace(trace), fmt)
     written, warnings = guarded(lambda: plot_trace(parsed, out, document, image_format), fmt)

@@ -19,6 +19,7 @@ from costbt_dsl.cli.common import (
     AllowUnknownOption,
     NodesOption,
     OutputFormat,
+    check_path_option,
     check_trace_option,
     fail,
     guarded,
@@ -98,6 +99,9 @@ def run(
     from costbt_dsl.runtime.runner import RunOptions
 
     check_trace_option(trace)
+    check_path_option(plots, "--plots", "a folder name")
+    check_path_option(script, "--script")
+    check_path_option(scenario, "--scenario")
     be = load_backend(backend)
     factory = backend_factory(be, make_factory(nodes, fmt))
     request = RunRequest(

@@ -8,7 +8,16 @@ from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import NodesOption, OutputFileOption, make_factory, read_document, usage_error, write_text
+from costbt_dsl.cli.common import (
+    NodesOption,
+    OutputFileOption,
+    check_path_option,
+    document_inputs,
+    make_factory,
+    read_document,
+    usage_error,
+    write_text,
+)
 
 
 def schema(
@@ -42,6 +51,7 @@ def schema(
     from costbt_dsl.schema.xsd import btcpp_xsd, document_xsd, render_xsd
     from costbt_dsl.schema.xsd_costbt import COSTBT_XSD_FILE, costbt_xsd
 
+    check_path_option(output, "-o/--output")
     if xsd == json_schema:
         usage_error("give exactly one of --xsd and --json-schema")
     if output is not None and xsd and os.path.basename(output) == COSTBT_XSD_FILE:
@@ -57,6 +67,7 @@ def schema(
     if output is None:
         sys.stdout.write(text)
         return
-    write_text(output, text)
+    inputs = document_inputs(file, document, *(nodes or ()))
+    write_text(output, text, inputs)
     if xsd:
-        write_text(os.path.join(os.path.dirname(output), COSTBT_XSD_FILE), render_xsd(costbt_xsd()))
+        write_text(os.path.join(os.path.dirname(output), COSTBT_XSD_FILE), render_xsd(costbt_xsd()), inputs)

@@ -24,6 +24,7 @@ from costbt_dsl.cli.common import (
     AllowUnknownOption,
     NodesOption,
     OutputFormat,
+    check_path_option,
     check_trace_option,
     fail,
     guarded,
@@ -98,6 +99,7 @@ def serve(
     if backend not in SERVE_BACKENDS:
         usage_error(f"costbt serve drives {' or '.join(SERVE_BACKENDS)}, not '{backend}'")
     check_trace_option(trace)
+    check_path_option(scenario, "--scenario")
     from costbt_dsl.backend import backend_factory
 
     be = load_backend(backend)

@@ -15,6 +15,8 @@ from costbt_dsl.cli.common import (
     AllowUnknownOption,
     NodesOption,
     OutputFormat,
+    check_path_option,
+    document_inputs,
     fail,
     guarded,
     load_backend,
@@ -94,6 +96,9 @@ def sweep(
     from costbt_dsl.sweep.progress import Progress
     from costbt_dsl.sweep.runner import BackendOptions, default_jobs, run_sweep
 
+    check_path_option(out, "-o/--out", "a folder name")
+    check_path_option(scenario, "--scenario")
+    check_path_option(script, "--script")
     try:
         axes = parse_grid(grid)
         seed_list = parse_seeds(seeds)
@@ -116,10 +121,12 @@ def sweep(
         options, rules, points, jobs or default_jobs(), on_result=lambda r: progress.advance(r.error is not None)
     )
     problems = _run_failures(file, results)
-    problems += _write_outputs(file, out, axes, results)
+    inputs = document_inputs(file, document, scenario, script, *(nodes or ()))
+    written, csv_written = _write_outputs(file, out, axes, results, inputs)
+    problems += written
     print_diagnostics(problems, fmt)
     if fmt is not OutputFormat.json:  # json: stdout holds only the diagnostics array
-        sys.stdout.write(_summary(out, results))
+        sys.stdout.write(_summary(out, results, csv_written))
     if has_errors(problems):
         raise typer.Exit(EXIT_INVALID)
 
@@ -141,34 +148,47 @@ def _run_failures(file: str, results: Sequence[PointResult]) -> list[Diagnostic]
     return out
 
 
-def _write_outputs(file: str, out: str, axes: Sequence[GridAxis], results: Sequence[PointResult]) -> list[Diagnostic]:
-    """Write sweep.csv and sweep.png into ``out``; the problems (SWEEP007 warning, SWEEP008 errors)."""
+def _write_outputs(
+    file: str, out: str, axes: Sequence[GridAxis], results: Sequence[PointResult], inputs: Sequence[str]
+) -> tuple[list[Diagnostic], bool]:
+    """Write sweep.csv and sweep.png into ``out``: the problems (SWEEP007 warning, SWEEP008/OUT00x errors),
+    and whether sweep.csv was written.
+
+    Each file must be a regular file and none of ``inputs`` (OUT002, OUT003: nothing written then).
+    """
+    from costbt_dsl.cli.output import OutputError, check_output, write_output
     from costbt_dsl.plot.style import plot_style, save_figure
     from costbt_dsl.sweep.output import csv_text, sweep_figure
 
     here = SourceSpan(file, 1, 1)
+    target = os.path.join(out, "sweep.csv")
+    csv_written = False
     try:
         os.makedirs(out, exist_ok=True)
-        with open(os.path.join(out, "sweep.csv"), "w", encoding="utf-8", newline="") as f:
-            f.write(csv_text(axes, results))
+        write_output(target, csv_text(axes, results).encode("utf-8"), inputs)
+        csv_written = True
+        target = os.path.join(out, "sweep.png")
+        check_output(target, inputs)
         with plot_style():
             fig = sweep_figure(axes, results, os.path.basename(file))
             if fig is None:
-                return [
-                    warning("SWEEP007", "sweep.png not written: no run has both a makespan and an ergonomic load", here)
-                ]
+                message = "sweep.png not written: no run has both a makespan and an ergonomic load"
+                return [warning("SWEEP007", message, here)], csv_written
             save_figure(fig, os.path.join(out, "sweep.png"))
+    except OutputError as exc:
+        return [error(exc.code, exc.message, SourceSpan(target, 1, 1))], csv_written
     except OSError as exc:
-        return [error("SWEEP008", f"cannot write into '{out}': {exc.strerror or exc}", here)]
-    return []
+        return [error("SWEEP008", f"cannot write into '{out}': {exc.strerror or exc}", here)], csv_written
+    return [], csv_written
 
 
-def _summary(out: str, results: Sequence[PointResult]) -> str:
-    """What the sweep found: how many runs, the Pareto front, where the files are."""
+def _summary(out: str, results: Sequence[PointResult], csv_written: bool = True) -> str:
+    """What the sweep found: how many runs, the Pareto front, where the files are (if written)."""
     from costbt_dsl.sweep.output import front_groups, group_label, pareto_front
 
     failed = sum(1 for r in results if r.error is not None)
-    lines = [f"{len(results)} run(s), {failed} failed; wrote {os.path.join(out, 'sweep.csv')}"]
+    where = f"; wrote {os.path.join(out, 'sweep.csv')}" if csv_written else ""
+    lines = [f"{len(results)} run(s), {failed} failed{where}"]
     front = pareto_front(results)
     if front:
         lines.append("Pareto front (makespan s, ergonomic load):")

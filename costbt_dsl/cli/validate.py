@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
@@ -15,7 +15,10 @@ from costbt_dsl.cli.common import (
     make_factory,
     print_diagnostics,
 )
-from costbt_dsl.diagnostics import sort_key
+from costbt_dsl.diagnostics import Diagnostic, SourceSpan, sort_key, warning
+
+if TYPE_CHECKING:
+    from costbt_dsl.loader import Loaded
 
 
 def validate(
@@ -28,6 +31,9 @@ def validate(
 ) -> None:
     """Validate behavior-tree documents; print one line per problem as PATH:LINE:COL: error[CODE]: message.
 
+    A valid document that defines no tree (node models only: a Groot2 palette) is ok with a BLD001
+    warning: run, compile and diagram need a tree.
+
     Example:
 
         costbt validate trees/hello.xml --allow-unknown
@@ -37,7 +43,7 @@ def validate(
     all_diags = list(factory.diagnostics)
     for path in files:
         loaded = factory.load(path, allow_unknown=allow_unknown)
-        diags = sorted(loaded.diagnostics, key=sort_key)
+        diags = sorted([*loaded.diagnostics, *_no_tree(path, loaded)], key=sort_key)
         all_diags.extend(diags)
         if fmt is not OutputFormat.json:
             print_diagnostics(diags, fmt)
@@ -47,3 +53,11 @@ def validate(
     if fmt is OutputFormat.json:
         print_diagnostics(all_diags, fmt)
     raise typer.Exit(exit_for(all_diags))
+
+
+def _no_tree(path: str, loaded: Loaded) -> list[Diagnostic]:
+    """BLD001 (a warning) for a valid document without a tree (nor in its includes): it said "ok", then nothing ran."""
+    if not loaded.ok or loaded.document is None or loaded.document.tree_map():
+        return []
+    message = "the document defines no tree: nothing to run, compile or draw (node models alone are a palette)"
+    return [warning("BLD001", message, SourceSpan(path, 1, 1))]

@@ -121,7 +121,8 @@ def test_compile_never_overwrites_its_input(tmp_path: Path) -> None:
     src = tmp_path / "hello.xml"
     src.write_text(Path(HELLO).read_text())
     code, out, err = invoke("compile", str(src), "-o", str(tmp_path), "--emit", "xml")
-    assert code == 1 and err.count("\n") == 1 and "overwrite the input" in err and out == ""
+    assert code == 1 and err.count("\n") == 1 and out == ""
+    assert err.startswith(f"{src}:1:1: error[OUT003]: the output would overwrite '{src}', an input")
     assert src.read_text() == Path(HELLO).read_text()
 
 

@@ -79,8 +79,9 @@ def test_bad_input_is_one_located_line_and_exit_1(tmp_path: Path) -> None:
     assert code == 1 and out == "" and err.startswith(f"{bad}:") and "error[YAML001]" in err
 
 
-def test_an_unwritable_output_exits_3(tmp_path: Path) -> None:
+def test_an_unwritable_output_exits_1(tmp_path: Path) -> None:
+    """Exit 3 means "the tree ended in FAILURE": a write failure is one located OUT001 line and exit 1."""
     blocker = tmp_path / "file"
     blocker.write_text("x", encoding="utf-8")
     code, _, err = invoke("--json-schema", "-o", str(blocker / "x.json"))
-    assert code == 3 and err.startswith("error: cannot write")
+    assert code == 1 and err.startswith(f"{blocker / 'x.json'}:1:1: error[OUT001]: cannot")
