@@ -3,12 +3,21 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from typing import Annotated
 
 import typer
 
-from costbt_dsl.cli.common import OutputFormat, check_path_option, fail, guarded, print_diagnostics
+from costbt_dsl.cli.common import (
+    OutputFormat,
+    check_output_file,
+    check_path_option,
+    document_inputs,
+    fail,
+    guarded,
+    print_diagnostics,
+)
 from costbt_dsl.diagnostics import has_errors, render_concise, sort_key
 from costbt_dsl.ir.document import Document
 
@@ -45,14 +54,19 @@ def plot(
 
         costbt plot out/experiment.jsonl -o out/plots --tree trees/paper/experiment.xml
     """
+    from costbt_dsl.plot.style import IMAGE_FORMATS
     from costbt_dsl.plot.summary import summary_json, summary_table
     from costbt_dsl.plot.trace_model import read_trace
-    from costbt_dsl.plot.write import plot_trace
+    from costbt_dsl.plot.write import PLOT_NAMES, plot_trace
     from costbt_dsl.sweep.metrics import run_metrics
 
     check_path_option(out, "-o/--out", "a folder name")
     check_path_option(tree, "--tree")
     document = load_tasks_document(tree, fmt) if tree else None
+    inputs = document_inputs(trace, document, tree)
+    # never a FIFO, a device or an input (matplotlib would wait on a FIFO); an unknown format is PLOT003
+    for name in PLOT_NAMES if image_format in IMAGE_FORMATS else ():
+        check_output_file(os.path.join(out, f"{name}.{image_format}"), inputs)
     parsed = guarded(lambda: read_trace(trace), fmt)
     written, warnings = guarded(lambda: plot_trace(parsed, out, document, image_format), fmt)
     metrics = run_metrics(parsed, document.task_list() if document is not None else None)

@@ -19,6 +19,7 @@ from costbt_dsl.cli.common import (
     AllowUnknownOption,
     NodesOption,
     OutputFormat,
+    check_output_file,
     check_path_option,
     check_trace_option,
     fail,
@@ -126,6 +127,12 @@ def run(
             os.makedirs(plots, exist_ok=True)
         except OSError as exc:
             fail([error("RUN003", f"cannot create the plots folder: {exc}", SourceSpan(plots, 1, 1))], fmt)
+    if plots:  # never a FIFO, a device or an input (matplotlib would wait on a FIFO): refused before the run
+        from costbt_dsl.plot.write import PLOT_NAMES
+
+        read = _run_inputs(file, [script, scenario, *(nodes or ())], loaded)
+        for name in PLOT_NAMES:
+            check_output_file(os.path.join(plots, f"{name}.png"), read)
     mode = guarded(lambda: effective_tick_mode(be, request), fmt) if trace else ""  # checks the script/scenario
     with contextlib.ExitStack() as stack:
         inputs = _run_inputs(file, [script, scenario, *(nodes or ())], loaded)

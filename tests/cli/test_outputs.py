@@ -167,3 +167,22 @@ def test_a_document_without_a_tree_validates_with_a_warning(tmp_path: Path, name
     assert r.returncode == 1
     assert error_lines(r.stderr) == [f"{doc}:1:1: error[BLD001]: no main tree to draw: the document defines no tree"]
     assert not (tmp_path / "d.dot").exists()
+
+
+def test_a_plot_file_that_is_a_fifo_is_refused_before_anything_runs(tmp_path: Path) -> None:
+    """matplotlib's savefig waited on a FIFO for ever, in ``costbt plot`` and ``costbt run --plots``."""
+    plots = tmp_path / "plots"
+    fifo = _fifo(plots / "timeline.png")
+    r = costbt("run", str(HELLO), "--script", str(HELLO_SCRIPT), "--plots", str(plots))
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert error_lines(r.stderr) == [
+        f"{fifo}:1:1: error[OUT002]: the output is a FIFO, not a regular file; write to a file"
+    ]
+    assert "tick(s)" not in r.stdout and not (plots / "trace.jsonl").exists()
+    trace = tmp_path / "t.jsonl"
+    assert costbt("run", str(HELLO), "--script", str(HELLO_SCRIPT), "--trace", str(trace)).returncode == 0
+    r = costbt("plot", str(trace), "-o", str(plots))
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert error_lines(r.stderr) == [
+        f"{fifo}:1:1: error[OUT002]: the output is a FIFO, not a regular file; write to a file"
+    ]
