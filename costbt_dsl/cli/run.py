@@ -75,7 +75,10 @@ def run(
     period: Annotated[
         float | None,
         typer.Option(
-            "--period", min=0.001, help="ros2: wall seconds per root tick (default: the scenario's, or 0.01)."
+            "--period",
+            min=0.001,
+            max=86400.0,
+            help="ros2: wall seconds per root tick (default: the scenario's, or 0.01; at most a day).",
         ),
     ] = None,
     allow_unknown: AllowUnknownOption = False,

@@ -181,3 +181,17 @@ def test_the_robot_process_bounds_speed_and_period(option: str, value: str, word
     done = subprocess.run([*cmd, option, value], capture_output=True, text=True, timeout=60, env=dict(os.environ))
     assert done.returncode == 2, done.stderr
     assert words in done.stderr and "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("period", ["inf", "1e300", "86400.5"])
+def test_the_run_commands_period_is_bounded(period: str) -> None:
+    """``--period inf`` reached the ros2 backend's wall-clock wait (an OverflowError at tick 2, exit 4)."""
+    import subprocess
+    import sys
+
+    costbt = str(Path(sys.executable).parent / "costbt")
+    hello = str(Path(__file__).resolve().parents[2] / "trees" / "hello.xml")
+    done = subprocess.run(
+        [costbt, "run", hello, "--backend", "ros2", "--period", period], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 2 and "--period" in done.stderr and "Traceback" not in done.stderr, done.stderr
