@@ -344,7 +344,7 @@ def _cost_model() -> Schema:
     return _object(
         {
             "terms": _list({"enum": list(TERMS)}, "which cost terms C_i sums (H, R, E, T)"),
-            "epsilon": _number("ε, the smallest cost", exclusiveMinimum=0),
+            "epsilon": _number("ε, the smallest cost", minimum=1e-9, maximum=1e6),
             "ergonomics": {"enum": list(ERGONOMICS_METHODS), "description": "the ergonomics method"},
             "duration_agent": {"enum": list(AGENTS), "description": "whose mean duration T uses"},
         },
@@ -356,7 +356,7 @@ def _rule(is_default: bool) -> Schema:
     props: Schema = {"name": _value("the rule's name")}
     if not is_default:
         props["when"] = {**_TEXT, "description": "the condition (a script over the blackboard)"}
-    props.update({w: _number(_WEIGHT_DOCS[w], minimum=0) for w in WEIGHT_NAMES})
+    props.update({w: _number(_WEIGHT_DOCS[w], minimum=0, maximum=1e6) for w in WEIGHT_NAMES})
     if is_default:
         return _object(props, description="the weights when no rule applies (default ρ = 1)")
     return _object(props, ("when",), "weights that apply while the condition is true")

@@ -63,6 +63,8 @@ def _simple_types(schema: etree._Element) -> None:
     restricted("number", "xs:token", "a finite number", pattern=_NUMBER)
     restricted("nonNegative", "xs:double", "a number >= 0", minInclusive="0", maxExclusive="INF")
     restricted("positive", "xs:double", "a number > 0", minExclusive="0", maxExclusive="INF")
+    restricted("weight", "xs:double", "a cost weight, in [0, 1e6]", minInclusive="0", maxInclusive="1000000")
+    restricted("epsilon", "xs:double", "metres, in [1e-9, 1e6]", minInclusive="1e-9", maxInclusive="1000000")
     restricted("kilograms", "xs:double", "a weight in kg, in [0, 1000)", minInclusive="0", maxExclusive="1000")
     restricted("hours", "xs:double", "hours per day, in [0, 24]", minInclusive="0", maxInclusive="24")
     sep = r"(\s*[;,]\s*|\s+)"
@@ -119,7 +121,7 @@ def _task(schema: etree._Element) -> None:
 def _weights(ct: etree._Element) -> None:
     _attribute(ct, "name", "xs:string", "the rule's name")
     for w in WEIGHT_NAMES:
-        _attribute(ct, w, "costbt:nonNegative", f"the weight {w}")
+        _attribute(ct, w, "costbt:weight", f"the weight {w}")
 
 
 def costbt_xsd() -> etree._Element:
@@ -135,7 +137,7 @@ def costbt_xsd() -> etree._Element:
     document(model, "which cost terms, ε and ergonomics method")
     ct = xs(model, "complexType")
     _attribute(ct, "terms", "costbt:terms", "which cost terms C_i sums")
-    _attribute(ct, "epsilon", "costbt:positive", "ε, the smallest cost")
+    _attribute(ct, "epsilon", "costbt:epsilon", "ε, the smallest cost")
     _attribute(ct, "ergonomics", "costbt:ergonomics", "the ergonomics method")
     _attribute(ct, "duration_agent", "costbt:agent", "whose mean duration T uses")
     sched = xs(schema, "element", name="WeightSchedule")

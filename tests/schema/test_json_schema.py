@@ -203,3 +203,21 @@ def test_rendering_is_deterministic_sorted_json() -> None:
     assert text == render_json_schema(json_schema()) and text.endswith("}\n")
     data = json.loads(text)
     assert text == json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def test_weights_and_epsilon_have_the_checkers_bounds() -> None:
+    """The editor's schema says what COST032/COST021 say: weights 0..1e6, epsilon 1e-9..1e6 m."""
+    experiment = os.path.join(
+        os.path.dirname(os.path.abspath(__file__)), "..", "..", "trees", "paper", "experiment.xml"
+    )
+    data, _own = _converted(experiment)
+    assert _errors(GENERIC, data) == []
+    data["schedule"]["rules"][0]["eta"] = 2e6
+    data["cost_model"]["epsilon"] = 1e-12
+    assert sorted(_errors(GENERIC, data)) == [
+        "cost_model/epsilon: 1e-12 is not valid under any of the given schemas",  # (a number, or text of one)
+        "schedule/rules/0/eta: 2000000.0 is not valid under any of the given schemas",
+    ]
+    data["schedule"]["rules"][0]["eta"] = 1e6
+    data["cost_model"]["epsilon"] = 1e-9
+    assert _errors(GENERIC, data) == []  # the bounds themselves are allowed
