@@ -196,27 +196,39 @@ def test_a_full_device_is_one_error_line_and_exit_1(tmp_path: Path) -> None:
     assert r.stdout == "SUCCESS after 3 tick(s)\n"  # the run itself ended cleanly
 
 
-def test_a_full_file_system_keeps_the_trace_whole_lines(tmp_path: Path) -> None:
-    if os.geteuid() != 0:
-        pytest.skip("mounting a small tmpfs needs root")
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)], capture_output=True)
-    if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr!r}")
-    try:
-        trace = disk / "t.jsonl"
-        r = _hello_run(tmp_path, "--ticks", "3000", "--trace", str(trace))  # a few MB of trace: 64 KiB fill up
-        assert r.returncode == 1
-        assert r.stderr.splitlines() == [
-            f"{trace}:1:1: error[RUN006]: cannot write the trace: No space left on device; "
-            "it ends after its last complete line"
-        ]
-        text = trace.read_text()
-        assert text.endswith("\n") and len(text) > 1000
-        assert all(json.loads(line)["event"] for line in text.splitlines())  # no torn line
-    finally:
-        subprocess.run(["umount", str(disk)], check=True)
+def _cap_file_size() -> None:
+    """In the child: files may not grow past 64 KiB (writes beyond fail, as on a full disk), and
+    SIGXFSZ, which would kill the process, is ignored so the write returns its error instead."""
+    import resource
+    import signal
+
+    _cap_memory()
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (64 * 1024, 64 * 1024))
+
+
+def test_a_file_that_cannot_grow_keeps_the_trace_whole_lines(tmp_path: Path) -> None:
+    """The disk fills up mid-run (here: the file-size limit, which needs no root, unlike mounting a
+    small tmpfs): the trace ends after its last complete line and the run says so once, exit 1."""
+    trace = tmp_path / "t.jsonl"
+    path = os.pathsep.join([str(REPO), str(REPO / "backends"), os.environ.get("PYTHONPATH", "")])
+    r = subprocess.run(
+        [sys.executable, "-m", "costbt_dsl", "run", str(HELLO), "--script", str(HELLO_SCRIPT), "--ticks", "3000"]
+        + ["--trace", str(trace)],  # a few MB of trace: 64 KiB fill up
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        env={**os.environ, "PYTHONPATH": path, "COSTBT_AUTOLOAD_NODES": "0"},
+        cwd=tmp_path,
+        preexec_fn=_cap_file_size,
+    )
+    assert "Traceback" not in r.stderr and r.returncode == 1, r.stderr[-2000:]
+    assert r.stderr.splitlines() == [
+        f"{trace}:1:1: error[RUN006]: cannot write the trace: File too large; it ends after its last complete line"
+    ]
+    text = trace.read_text()
+    assert text.endswith("\n") and 1000 < len(text) <= 64 * 1024
+    assert all(json.loads(line)["event"] for line in text.splitlines())  # no torn line
 
 
 def test_ticks_past_the_maximum_are_refused(tmp_path: Path) -> None:
