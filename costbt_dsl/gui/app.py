@@ -268,39 +268,44 @@ class _Handlers:
     # -- intentions ------------------------------------------------------------------------
     async def claim(self, request: Request) -> Response:
         """Queue a worker's claim of a task (the worker must be in the cell)."""
-        _limit(self.limits.claims, request, "claims")
-        body = await self._json_object(request, {"worker": str, "task": str})
-        worker, task = body["worker"], body["task"]
-        self._known_worker(worker)
-        # No await between the check and note_pending: two claims of one task cannot both pass.
-        refusal = self.state.claim_refusal(task, worker)
-        if refusal is not None:
-            raise ApiError(refusal, _REFUSALS[refusal].format(task=task, worker=worker))
-        try:
-            self.session.claim(worker, task)
-        except IntentionError as exc:
-            raise ApiError("unknown-task", str(exc)) from None
-        self.state.note_pending(task, worker)
-        LOG.info("claim %s by %s from %s", task, worker, client_host(request.scope) or "?")
-        return JSONResponse({"accepted": True, "worker": worker, "task": task, "tick": self.state.tick}, 202)
+        state, session = self.state, self.session
+        return await self._task_intention(
+            request, "claim", state.claim_refusal, session.claim, state.note_pending, supported=True
+        )
 
     async def release(self, request: Request) -> Response:
         """Queue a worker giving back a task they hold (or whose claim is still pending)."""
+        state, session = self.state, self.session
+        return await self._task_intention(
+            request, "release", state.release_refusal, session.release, state.note_release, session.info.releasable
+        )
+
+    async def _task_intention(
+        self,
+        request: Request,
+        verb: str,
+        refusal_of: Callable[[str, str], str | None],
+        apply: Callable[[str, str], None],
+        note: Callable[[str, str], None],
+        supported: bool,
+    ) -> Response:
+        """A claim or a release: rate limit, body, worker, refusal, hand to the session, note it (202)."""
         _limit(self.limits.claims, request, "claims")
         body = await self._json_object(request, {"worker": str, "task": str})
         worker, task = body["worker"], body["task"]
         self._known_worker(worker)
-        if not self.session.info.releasable:
+        if not supported:
             raise ApiError("release-unsupported", _REFUSALS["release-unsupported"].format(task=task, worker=worker))
-        refusal = self.state.release_refusal(task, worker)
+        # No await between the check and the note: two claims of one task cannot both pass.
+        refusal = refusal_of(task, worker)
         if refusal is not None:
             raise ApiError(refusal, _REFUSALS[refusal].format(task=task, worker=worker))
         try:
-            self.session.release(worker, task)
+            apply(worker, task)
         except IntentionError as exc:
             raise ApiError("unknown-task", str(exc)) from None
-        self.state.note_release(task, worker)
-        LOG.info("release of %s by %s from %s", task, worker, client_host(request.scope) or "?")
+        note(task, worker)
+        LOG.info("%s of %s by %s from %s", verb, task, worker, client_host(request.scope) or "?")
         return JSONResponse({"accepted": True, "worker": worker, "task": task, "tick": self.state.tick}, 202)
 
     async def presence(self, request: Request) -> Response:

@@ -166,12 +166,9 @@ class LiveState:
         the task (the robot leaves it out of its plan), so it is refused (``not-present``).
         """
         with self._lock:
-            if task not in self.tasks:
-                return "unknown-task"
-            if self._over():
-                return "run-over"
-            if task in self.done:
-                return "task-done"
+            common = self._task_refusal(task)
+            if common is not None:
+                return common
             holder = self.claims.get(task)
             if holder is not None and holder != ROBOT:
                 return "already-claimed"
@@ -186,17 +183,24 @@ class LiveState:
     def release_refusal(self, task: str, worker: str) -> str | None:
         """Why ``worker`` cannot give ``task`` back now (an error code), or None."""
         with self._lock:
-            if task not in self.tasks:
-                return "unknown-task"
-            if self._over():
-                return "run-over"
-            if task in self.done:
-                return "task-done"
+            common = self._task_refusal(task)
+            if common is not None:
+                return common
             if task in self.pending_releases:
                 return "not-holder"
             if self.claims.get(task) != worker and self.pending_claims.get(task) != worker:
                 return "not-holder"
             return None
+
+    def _task_refusal(self, task: str) -> str | None:
+        """What refuses any intention about ``task``: unknown, the run over, the task done (lock held)."""
+        if task not in self.tasks:
+            return "unknown-task"
+        if self._over():
+            return "run-over"
+        if task in self.done:
+            return "task-done"
+        return None
 
     def presence_refusal(self) -> str | None:
         """Why presence cannot be switched now (an error code), or None."""

@@ -127,7 +127,8 @@ def test_a_signal_halts_the_tree_and_ends_the_trace(tmp_path: Path, backend: str
     assert "KeepRunningUntilFailure" in halted  # (its Sleep too, unless it had just finished one)
 
 
-def test_a_users_running_node_is_halted_before_the_process_exits(tmp_path: Path) -> None:
+def _start_hold(tmp_path: Path, halt_seconds: str = "0") -> tuple[subprocess.Popen[str], Path, Path]:
+    """``costbt run`` of the HOLD tree with the user's Hold node, under way; the process, trace and marker."""
     (tmp_path / "hold_nodes.py").write_text(HALT_NODES, encoding="utf-8")
     tree = tmp_path / "hold.xml"
     tree.write_text(HOLD, encoding="utf-8")
@@ -135,23 +136,20 @@ def test_a_users_running_node_is_halted_before_the_process_exits(tmp_path: Path)
     proc = _start(
         [str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "1000000"],
         trace,
-        {"HALT_FILE": str(marker)},
+        {"HALT_FILE": str(marker), "HALT_SECONDS": halt_seconds},
     )
+    return proc, trace, marker
+
+
+def test_a_users_running_node_is_halted_before_the_process_exits(tmp_path: Path) -> None:
+    proc, trace, marker = _start_hold(tmp_path)
     proc.send_signal(signal.SIGTERM)
     _assert_clean_stop(proc, trace, signal.SIGTERM)
     assert marker.read_text(encoding="utf-8") == "halted\n"
 
 
 def test_a_second_signal_does_not_cut_the_halt_short(tmp_path: Path) -> None:
-    (tmp_path / "hold_nodes.py").write_text(HALT_NODES, encoding="utf-8")
-    tree = tmp_path / "hold.xml"
-    tree.write_text(HOLD, encoding="utf-8")
-    trace, marker = tmp_path / "run.jsonl", tmp_path / "halted.txt"
-    proc = _start(
-        [str(tree), "--nodes", str(tmp_path / "hold_nodes.py"), "--ticks", "1000000"],
-        trace,
-        {"HALT_FILE": str(marker), "HALT_SECONDS": "1.5"},
-    )
+    proc, trace, marker = _start_hold(tmp_path, halt_seconds="1.5")
     proc.send_signal(signal.SIGINT)
     time.sleep(0.5)  # the halt is under way (it takes 1.5 s): a second Ctrl-C arrives
     proc.send_signal(signal.SIGINT)
