@@ -62,7 +62,7 @@ class SignalGate:
 
     def __init__(self) -> None:
         self.holding = 0
-        self.deferring = False
+        self.deferring = 0  # nested defer()/release() pairs open
         self.deferred: int | None = None
         self.fired: int | None = None  # the first stop signal that arrived
         self.reported = False  # whoever said so on stderr sets this (one line per stop)
@@ -78,13 +78,13 @@ class SignalGate:
         raise Interrupted(signum)
 
     def defer(self) -> None:
-        """Hold the next signal back until :meth:`release`."""
-        self.deferring = True
+        """Hold the next signal back until the matching :meth:`release`."""
+        self.deferring += 1
 
     def release(self) -> None:
-        """End :meth:`defer`; raise the signal that arrived meanwhile, if one did."""
-        self.deferring = False
-        if self.deferred is not None:
+        """End :meth:`defer`; the outermost one raises the signal that arrived meanwhile, if one did."""
+        self.deferring -= 1
+        if not self.deferring and self.deferred is not None:
             signum, self.deferred = self.deferred, None
             raise Interrupted(signum)
 

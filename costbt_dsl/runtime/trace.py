@@ -23,6 +23,7 @@ from typing import IO, Any
 
 from costbt_dsl.runtime.blackboard import EMPTY
 from costbt_dsl.runtime.engine import Tree
+from costbt_dsl.runtime.interrupt import signal_gate
 from costbt_dsl.runtime.node import NodeRuntimeError, RuntimeNode
 from costbt_dsl.runtime.runner import RunObserver
 from costbt_dsl.runtime.status import STATUS_NAMES
@@ -136,7 +137,19 @@ class TraceWriter(RunObserver):
         self._write(obj)
 
     def flush(self) -> None:
-        """Write buffered lines and flush the stream."""
+        """Write buffered lines and flush the stream, whole: a stop signal waits until they are out
+        (raised in the middle, it lost the lines of the tick it interrupted)."""
+        gate = signal_gate()
+        if gate is None:
+            self._flush()
+            return
+        gate.defer()
+        try:
+            self._flush()
+        finally:
+            gate.release()
+
+    def _flush(self) -> None:
         if self._lines:
             self.stream.write("\n".join(self._lines) + "\n")
             self._lines.clear()
