@@ -18,13 +18,12 @@ from __future__ import annotations
 import itertools
 import logging
 import os
-import re
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future
 from concurrent.futures import TimeoutError as FutureTimeoutError
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
 from cyclonedds.builtin_types import DcpsEndpoint
@@ -38,13 +37,25 @@ from cyclonedds.topic import Topic
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.cdr import MalformedSample, RequestHeader, RosCodec
 from costbt_backends.ros2.interfaces import RosTypes, load_types
+from costbt_backends.ros2.names import (
+    RosNameError,
+    expand_name,
+    normalize_namespace,
+    remap_name,
+    validate_full_name,
+    validate_node_name,
+)
 from costbt_backends.ros2.wire import RawSample, WireTypes
+
+if TYPE_CHECKING:
+    from costbt_backends.ros2.graph import GraphNode, RosGraph
 
 __all__ = [
     "DOMAIN_ENV",
     "Publisher",
     "Ros2Node",
     "Reply",
+    "RosNameError",
     "ServiceClient",
     "ServiceServer",
     "ServiceUnavailable",
@@ -63,7 +74,6 @@ MAX_DOMAIN_ID = 232
 #: How long a service waits for the asking client's reply reader before replying anyway (s).
 REPLY_MATCH_TIMEOUT = 1.0
 
-_NAME = re.compile(r"^(/[A-Za-z_~][A-Za-z0-9_]*)+$")
 _LOG = logging.getLogger(__name__)
 
 #: Receives one line per dropped sample or other non-fatal transport problem.
@@ -92,20 +102,18 @@ def domain_id_from_env() -> int:
     return value
 
 
-def _check_name(name: str) -> str:
-    if not _NAME.match(name):
-        raise ValueError(f"{name!r} is not an absolute ROS 2 name (e.g. /costbt/human/present)")
-    return name
-
-
 def topic_name(name: str) -> str:
-    """The DDS topic of ROS topic ``name`` (``/a/b`` → ``rt/a/b``)."""
-    return "rt" + _check_name(name)
+    """The DDS topic of the fully qualified ROS topic ``name`` (``/a/b`` → ``rt/a/b``).
+
+    Raises:
+        RosNameError: ``name`` is not a valid fully qualified name (resolve it first).
+    """
+    return "rt" + validate_full_name(name)
 
 
 def service_topics(name: str) -> tuple[str, str]:
-    """The request and reply DDS topics of ROS service ``name`` (``rq/…Request``, ``rr/…Reply``)."""
-    _check_name(name)
+    """The request and reply DDS topics of the fully qualified ROS service ``name`` (``rq/…Request``, ``rr/…Reply``)."""
+    validate_full_name(name)
     return f"rq{name}Request", f"rr{name}Reply"
 
 
@@ -180,7 +188,7 @@ class Publisher:
         self._sample_type = node.wire.topic_type(ros_type)
         topic = node.topic(topic_name(name), ros_type, profile)
         self._writer = DataWriter(node.participant, topic, qos=profile.to_dds())
-        node.own(self._writer)
+        node.endpoint(self._writer, is_reader=False)
 
     def publish(self, message: object) -> None:
         """Send ``message`` (a rosbags dataclass of this publisher's type)."""
@@ -223,7 +231,7 @@ class Subscription:
         self._reader: DataReader[RawSample] = DataReader(
             node.participant, topic, qos=qos, listener=Listener(on_data_available=self._on_data)
         )
-        node.own(self._reader)
+        node.endpoint(self._reader, is_reader=True)
         # Historical samples (transient-local writers in this process) can arrive while the reader is
         # being created, when the listener cannot reach it yet: take them now.
         self._on_data(self._reader)
@@ -254,7 +262,7 @@ def _service_writer(
         node.topic(topic, ros_type, ros_qos.SERVICES, request_header=True),
         qos=profile.to_dds(user_data),
     )
-    node.own(writer)
+    node.endpoint(writer, is_reader=False)
     return writer
 
 
@@ -272,7 +280,7 @@ def _service_reader(
         qos=ros_qos.SERVICES.to_dds(user_data),
         listener=Listener(on_data_available=on_data),
     )
-    node.own(reader)
+    node.endpoint(reader, is_reader=True)
     return reader
 
 
@@ -454,29 +462,53 @@ class ServiceServer:
 class Ros2Node:
     """One DDS participant with ROS 2's naming, typing and QoS; owns everything made from it.
 
+    The node is in the ROS graph: it announces itself and every reader and writer it makes on
+    ``ros_discovery_info`` (:mod:`~costbt_backends.ros2.graph`), so ``ros2 node list`` and ``ros2
+    topic info -v`` show it, and :meth:`graph` lists the nodes others announce.
+
+    Every name given to :meth:`publisher`, :meth:`subscription`, :meth:`client` and :meth:`service`
+    is resolved with :meth:`resolve_name` (relative to ``namespace``, ``~`` under the node,
+    ``remappings`` applied once); pass the name as written, not an already resolved one, or a
+    chain of remappings would apply twice.
+
     Args:
-        name: the node's name (for messages; ROS's graph topic is not published).
+        name: the node's name (letters, digits, ``_``; not starting with a digit).
+        namespace: the node's namespace (``/`` or ``/a/b``; ``robot1`` is taken as ``/robot1``).
+        remappings: ``(from, to)`` name rules in order, as ``-r from:=to`` gives them (the first
+            that matches a name wins).
         types: the type store; default :func:`~costbt_backends.ros2.interfaces.load_types`.
         domain_id: the DDS domain; default :func:`domain_id_from_env`.
         warn: receives non-fatal problems (dropped samples); default a logging warning.
+        enclave: the security enclave written in the participant's USER_DATA (rmw's ``enclave=``).
+
+    Raises:
+        RosNameError: the name, the namespace or a remapping is invalid.
     """
 
     def __init__(
         self,
         name: str,
         *,
+        namespace: str = "/",
+        remappings: Sequence[tuple[str, str]] = (),
         types: RosTypes | None = None,
         domain_id: int | None = None,
         warn: Warn | None = None,
+        enclave: str = "/",
     ) -> None:
-        """Join the domain."""
-        self.name = name
+        """Check the names, join the domain, announce the node."""
+        self.name = validate_node_name(name)
+        self.namespace = normalize_namespace(namespace)
+        self.remappings = tuple((str(a), str(b)) for a, b in remappings)
+        for source, target in self.remappings:  # every rule checked now, not at the first name it meets
+            expand_name(source, self.name, self.namespace)
+            expand_name(target, self.name, self.namespace)
         self.types = types if types is not None else load_types()
         self.codec = RosCodec(self.types)
         self.wire = WireTypes(self.types)
         self.warn: Warn = warn if warn is not None else _LOG.warning
         self.domain_id = domain_id if domain_id is not None else domain_id_from_env()
-        self.participant = DomainParticipant(self.domain_id, qos=Qos(Policy.Userdata(b"enclave=/;")))
+        self.participant = DomainParticipant(self.domain_id, qos=Qos(Policy.Userdata(f"enclave={enclave};".encode())))
         self._owned: list[Entity] = []
         self._topics: dict[str, Topic[Any]] = {}
         self._ids = itertools.count(1)
@@ -486,6 +518,40 @@ class Ros2Node:
         self._watched: dict[str, tuple[str, str, Callable[[str], None]]] = {}
         self._reported: set[Any] = set()
         self._publications: BuiltinDataReader | None = None
+        self._graph: RosGraph | None = None
+        try:
+            from costbt_backends.ros2.graph import RosGraph
+
+            self._graph = RosGraph(self)
+        except BaseException:
+            self.close()
+            raise
+
+    @property
+    def full_name(self) -> str:
+        """The node's fully qualified name (``/robot1/boxer``), as ``ros2 node list`` prints it."""
+        return f"{self.namespace.rstrip('/')}/{self.name}"
+
+    def resolve_name(self, name: str) -> str:
+        """``name`` fully qualified for this node, remappings applied (ROS 2's rules; module :mod:`.names`).
+
+        ``/a`` stays ``/a``; ``a`` → ``<namespace>/a``; ``~/a`` → ``<namespace>/<name>/a``;
+        ``{node}``/``{ns}`` substituted; then the first remapping whose resolved ``from`` equals it.
+
+        Raises:
+            RosNameError: ``name`` is not a valid ROS 2 name (the message says why).
+        """
+        return remap_name(expand_name(name, self.name, self.namespace), self.remappings, self.name, self.namespace)
+
+    def graph(self) -> list[GraphNode]:
+        """The nodes in the ROS graph now: this one first, then those other participants announced."""
+        return self._graph.nodes() if self._graph is not None else []
+
+    def endpoint(self, entity: Entity, is_reader: bool) -> None:
+        """Own ``entity`` (a ROS reader or writer of this node) and announce it on ``ros_discovery_info``."""
+        self.own(entity)
+        if self._graph is not None:
+            self._graph.add(entity, is_reader)
 
     def own(self, entity: Entity) -> None:
         """Delete ``entity`` when the node closes."""
@@ -514,6 +580,7 @@ class Ros2Node:
         DDS keeps such a publisher apart (topic name and type name both have to match), so its
         samples never arrive; this makes it visible. It reads the built-in publication topic.
         """
+        name = self.resolve_name(name)
         dds_name, dds_type = topic_name(name), self.wire.topic_type(ros_type).__idl_typename__
         with self._lock:
             self._watched[dds_name] = (dds_type, name, callback)
@@ -551,7 +618,7 @@ class Ros2Node:
 
     def publisher(self, name: str, ros_type: str, profile: ros_qos.Profile = ros_qos.DEFAULT) -> Publisher:
         """A publisher of ``ros_type`` on topic ``name``."""
-        return Publisher(self, name, ros_type, profile)
+        return Publisher(self, self.resolve_name(name), ros_type, profile)
 
     def subscription(
         self,
@@ -568,11 +635,11 @@ class Ros2Node:
         listener in the writing thread, and a write racing a listener already running for a remote
         sample deadlocked the robot process in ``DataWriter.write``.
         """
-        return Subscription(self, name, ros_type, callback, profile, ignore_own)
+        return Subscription(self, self.resolve_name(name), ros_type, callback, profile, ignore_own)
 
     def client(self, name: str, request_type: str, response_type: str) -> ServiceClient:
         """A client of service ``name``."""
-        return ServiceClient(self, name, request_type, response_type)
+        return ServiceClient(self, self.resolve_name(name), request_type, response_type)
 
     def service(
         self,
@@ -583,14 +650,21 @@ class Ros2Node:
         profile: ros_qos.Profile = ros_qos.SERVICES,
     ) -> ServiceServer:
         """A server of service ``name``: ``handler(request, reply)``, see :class:`ServiceServer`."""
-        return ServiceServer(self, name, request_type, response_type, handler, profile)
+        return ServiceServer(self, self.resolve_name(name), request_type, response_type, handler, profile)
 
     def close(self) -> None:
-        """Delete every reader and writer, then the participant (idempotent)."""
+        """Announce the node gone, delete every reader and writer, then the participant (idempotent)."""
         with self._lock:
             if self._closed:
                 return
             self._closed = True
+        graph, self._graph = self._graph, None
+        if graph is not None:
+            try:
+                graph.leave()
+            except Exception as exc:  # leaving must not fail on the announcement
+                self.warn(f"ros_discovery_info: could not announce the node's end: {exc}")
+        with self._lock:
             owned, self._owned = self._owned, []
             topics, self._topics = list(self._topics.values()), {}
         for entity in reversed(owned):
