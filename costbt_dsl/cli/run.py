@@ -1,4 +1,5 @@
-"""``costbt run FILE [--backend …] [--script S.yaml] [--ticks N] [--until-done] [--tick-mode …] [--trace T]``."""
+"""``costbt run FILE [--backend …] [--script S.yaml] [--ticks N] [--until-done] [--tick-mode …] [--trace T]
+[--ros-args … [--]]``."""
 
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ from costbt_dsl.cli.common import (
     open_trace_file,
     print_diagnostics,
     trace_write_failure,
+    usage_error,
 )
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
 from costbt_dsl.runtime.runner import MAX_TICKS
@@ -84,6 +86,10 @@ def run(
     allow_unknown: AllowUnknownOption = False,
     nodes: NodesOption = None,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full or json.")] = OutputFormat.text,
+    ros_arg: Annotated[
+        list[str] | None,
+        typer.Option("--ros-arg", hidden=True, help="One ROS argument (the console script makes these of --ros-args)."),
+    ] = None,
 ) -> None:
     """Execute a tree on a backend. Exit 0 ok, 1 invalid input, 3 the tree ended in FAILURE, 4 a node raised.
 
@@ -98,6 +104,11 @@ def run(
 
         costbt run trees/hello.xml --backend dry-run --script trees/hello.script.yaml --trace out/hello.jsonl
         costbt run my_tree.xml --nodes my_nodes.py --until-done
+        costbt run tree.xml --backend ros2 --ros-args -r __ns:=/robot1 -p use_sim_time:=true
+
+    ROS arguments (ros2 backend): everything after --ros-args, up to an optional --, as ROS 2
+    programs take them: -r/--remap [node:]from:=to (with __ns:= and __node:=), -p/--param
+    name:=value (use_sim_time), --params-file FILE, -e/--enclave; see docs/ros2.md.
     """
     from costbt_dsl.backend import RunRequest, backend_factory, backend_warnings, effective_tick_mode
     from costbt_dsl.runtime.runner import RunOptions
@@ -106,6 +117,7 @@ def run(
     check_path_option(plots, "--plots", "a folder name")
     check_path_option(script, "--script")
     check_path_option(scenario, "--scenario")
+    ros_tokens = _ros_args(ros_arg, backend)
     be = load_backend(backend)
     factory = backend_factory(be, make_factory(nodes, fmt))
     request = RunRequest(
@@ -117,7 +129,11 @@ def run(
         allow_unknown=allow_unknown,
         ticks_given=ticks is not None,
         tick_mode_given=tick_mode is not None,
-        extra={"seed_given": seed is not None, **({"period": period} if period is not None else {})},
+        extra={
+            "seed_given": seed is not None,
+            **({"period": period} if period is not None else {}),
+            **({"ros_args": ros_tokens} if ros_tokens is not None else {}),
+        },
         factory=factory,
     )
     scripted = guarded(lambda: be.leaf_names(request), fmt)
@@ -165,6 +181,24 @@ def run(
     if trace_failure is not None:
         raise typer.Exit(EXIT_INVALID)
     raise typer.Exit(EXIT_FAILURE if outcome.status == FAILURE else EXIT_OK)
+
+
+def _ros_args(tokens: list[str] | None, backend: str) -> list[str] | None:
+    """The ``--ros-args`` tokens, checked (a usage error, exit 2, when they are wrong or the backend is not ros2)."""
+    if tokens is None:
+        return None
+    tokens = [t for t in tokens if t]  # an empty --ros-args block gives one empty token
+    if backend != "ros2":
+        usage_error(f"--ros-args is for --backend ros2 (the {backend} backend takes no ROS arguments)")
+    try:
+        from costbt_backends.ros2.ros_args import RosArgsError, parse_ros_args
+    except ModuleNotFoundError:  # pragma: no cover - the ros2 backend ships with costbt
+        return tokens
+    try:
+        parse_ros_args(tokens)
+    except RosArgsError as exc:
+        usage_error(f"--ros-args: {exc}")
+    return tokens
 
 
 def _raised(outcome: RunOutcome, file: str) -> Diagnostic:

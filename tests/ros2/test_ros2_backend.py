@@ -281,5 +281,6 @@ def test_a_bad_scenario_fails_the_run_before_joining_dds(tmp_path: Path, domain:
 
 
 def test_every_backend_code_is_tested() -> None:
-    """Each code of the backend's CODES table has a test above that checks its exact line:col."""
-    assert set(CODES) == {"ROS101"}
+    """Each code of the backend's CODES table has a test that checks its exact line:col (ROS101 above,
+    ROS102 in test_ros2_names.py, ROS103 in test_ros2_sim_time.py)."""
+    assert set(CODES) == {"ROS101", "ROS102", "ROS103"}

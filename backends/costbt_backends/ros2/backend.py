@@ -41,7 +41,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from costbt_dsl.runtime.blackboard import Blackboard
-from costbt_dsl.runtime.clock import WallClock
+from costbt_dsl.runtime.clock import Clock, WallClock
 from costbt_dsl.runtime.interrupt import holding_signals
 from costbt_dsl.runtime.runner import RunObserver, RunOptions, RunOutcome, run
 
@@ -60,10 +60,14 @@ __all__ = ["CODES", "DEFAULT_ACTION", "Ros2Backend", "Ros2Link", "join", "run_op
 
 CODES: dict[str, str] = {
     "ROS101": "ROS_DOMAIN_ID is not an integer in 0..232",
+    "ROS102": "a ROS argument (--ros-args), node name, namespace, remapping or world topic is invalid",
+    "ROS103": "use_sim_time is true but no /clock message arrived in time",
 }
 
-#: The ExecuteTask action's default name.
-DEFAULT_ACTION = "/costbt/execute_task"
+#: The ExecuteTask action's default name (relative: in the node's namespace).
+DEFAULT_ACTION = "costbt/execute_task"
+#: Wall seconds to wait for the first /clock message under use_sim_time.
+DEFAULT_CLOCK_TIMEOUT = 10.0
 #: Seconds a goal may wait for the server's answer before its leaf fails (server unreachable).
 DEFAULT_ANSWER_TIMEOUT = 5.0
 #: Seconds a halt waits for the server to acknowledge a cancel.
@@ -123,15 +127,13 @@ class Ros2Backend:
         try:
             link.settle(request)
             root_bb = Blackboard()
-            tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory)
+            tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory, link.clock)
             feed = link.feed(tree, root_bb, loaded, scenario, request)
-            clock = tree.clock
             period = options.period
-            pause = threading.Event()
 
             def before_tick(k: int) -> None:
-                if k > 1:  # pace the ticks on the wall clock
-                    pause.wait(max(0.0, (k - 1) * period - clock.now()))
+                if k > 1:  # pace the ticks on the tree's clock (wall, or sim time)
+                    link.wait_until((k - 1) * period, tree.clock)
                 feed.update()
 
             return run(tree, options, observer, before_tick=before_tick)
@@ -154,6 +156,16 @@ class Ros2Link:
     client: ActionClient
     world: WorldState
     services: Ros2Services
+    clock: Clock | None = None  # the tree's clock when not the wall clock (use_sim_time: a SimClock)
+
+    def wait_until(self, t: float, clock: Clock) -> None:
+        """Wait until ``clock`` reads ``t`` seconds (a SimClock waits on sim time, else a wall wait)."""
+        from costbt_backends.ros2.sim_clock import SimClock
+
+        if isinstance(clock, SimClock):
+            clock.wait_until(t)
+        else:
+            threading.Event().wait(max(0.0, t - clock.now()))
 
     def feed(
         self, tree: Any, root_bb: Blackboard, loaded: Loaded, scenario: Scenario | None, request: RunRequest
@@ -177,38 +189,80 @@ class Ros2Link:
 def join(loaded: Loaded, request: RunRequest, node_name: str) -> Ros2Link:
     """Join ``$ROS_DOMAIN_ID`` as ``node_name``: the action client, the world reader of the document's tasks.
 
-    ``request.extra`` may name the action and set ``answer_timeout`` and ``halt_bound`` (the module
-    docstring). Nothing waits here: :meth:`Ros2Link.settle` does.
+    ``request.extra`` may carry ``ros_args`` (the tokens after ``--ros-args``:
+    :mod:`~costbt_backends.ros2.ros_args`; ``-r __node:=``/``__ns:=`` rename and move the node,
+    other ``-r`` rules remap its names, ``-p use_sim_time:=true`` puts the tree on ``/clock``),
+    ``world_topics`` (:meth:`~costbt_backends.ros2.world.WorldTopics.from_settings`), name the
+    action and set ``answer_timeout``, ``halt_bound`` (the module docstring) and ``clock_timeout``
+    (wall seconds to wait for the first ``/clock`` message under ``use_sim_time``; default 10).
+    The action and world names are resolved in the node's namespace. The only wait here is that
+    one for ``/clock``; :meth:`Ros2Link.settle` does the others.
 
     Raises:
-        DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), or the interface files cannot be read.
+        DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), a ROS argument, name or world
+            topic is invalid (ROS102), no ``/clock`` came (ROS103), or the interface files cannot be read.
     """
     from costbt_backends.ros2.action_client import ActionClient
     from costbt_backends.ros2.leaves import Ros2Services
+    from costbt_backends.ros2.names import RosNameError
     from costbt_backends.ros2.node import Ros2Node, domain_id_from_env
-    from costbt_backends.ros2.world import WorldState
+    from costbt_backends.ros2.ros_args import RosArgsError, parse_ros_args
+    from costbt_backends.ros2.sim_clock import SimClock
+    from costbt_backends.ros2.world import WorldState, WorldTopics
     from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error
 
     try:
         domain_id = domain_id_from_env()
     except ValueError as exc:
         raise DiagnosticError([error("ROS101", str(exc), SourceSpan("$ROS_DOMAIN_ID", 1, 1))]) from None
+    extra = request.extra
+    try:
+        tokens = extra.get("ros_args") or ()
+        if not isinstance(tokens, (list, tuple)):
+            raise ValueError(f"extra['ros_args'] must be the list of ROS arguments, got {tokens!r}")
+        ros = parse_ros_args([str(t) for t in tokens])
+        mine = ros.for_node(node_name)
+        topics = WorldTopics.from_settings(extra.get("world_topics"))  # type: ignore[arg-type]
+    except (RosArgsError, ValueError) as exc:
+        raise DiagnosticError([error("ROS102", str(exc), SourceSpan("--ros-args", 1, 1))]) from None
     doc = loaded.document
     tasks = {t.id for t in doc.task_list()} if doc is not None else set()
-    extra = request.extra
-    node = Ros2Node(node_name, domain_id=domain_id)
     try:
-        client = ActionClient(node, str(extra.get("action", DEFAULT_ACTION)), node.types.execute_task)
-        world = WorldState(node, tasks or None)
+        node = Ros2Node(
+            mine.name,
+            namespace=mine.namespace,
+            remappings=mine.remappings,
+            domain_id=domain_id,
+            enclave=ros.enclave or "/",
+        )
+    except RosNameError as exc:
+        raise DiagnosticError([error("ROS102", str(exc), SourceSpan("--ros-args", 1, 1))]) from None
+    try:
+        try:
+            action = node.resolve_name(str(extra.get("action", DEFAULT_ACTION)))
+            client = ActionClient(node, action, node.types.execute_task)
+            world = WorldState(node, tasks or None, topics)
+        except RosNameError as exc:
+            raise DiagnosticError([error("ROS102", str(exc), SourceSpan("--ros-args", 1, 1))]) from None
         services = Ros2Services(
             client=client,
             answer_timeout=float(extra.get("answer_timeout", DEFAULT_ANSWER_TIMEOUT)),  # type: ignore[arg-type]
             halt_bound=float(extra.get("halt_bound", DEFAULT_HALT_BOUND)),  # type: ignore[arg-type]
         )
+        clock: SimClock | None = None
+        if mine.use_sim_time:
+            clock = SimClock(node)
+            wait = float(extra.get("clock_timeout", DEFAULT_CLOCK_TIMEOUT))  # type: ignore[arg-type]
+            if not clock.wait_started(wait):
+                message = (
+                    f"use_sim_time is true but no rosgraph_msgs/msg/Clock came on {clock.topic} within {wait:g} s "
+                    "(is the simulator or `ros2 bag play --clock` running on this ROS_DOMAIN_ID?)"
+                )
+                raise DiagnosticError([error("ROS103", message, SourceSpan(clock.topic, 1, 1))])
     except BaseException:
         node.close()
         raise
-    return Ros2Link(node, client, world, services)
+    return Ros2Link(node, client, world, services, clock)
 
 
 def stop_goals(tree: Any, bound: float) -> None:
@@ -265,14 +319,15 @@ def _build(
     root_bb: Blackboard,
     observer: RunObserver | None,
     factory: Factory | None = None,
+    clock: Clock | None = None,
 ) -> Any:
-    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only), on the wall clock."""
+    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only), on ``clock`` (default: wall)."""
     from costbt_dsl.backend import backend_factory
 
     nodes = factory if factory is not None else backend_factory(Ros2Backend())
     return nodes.build(
         loaded,
-        clock=WallClock(),
+        clock=clock if clock is not None else WallClock(),
         blackboard=root_bb,
         observers=[observer] if observer is not None else [],
         services={key: services},

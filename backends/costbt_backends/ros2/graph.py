@@ -187,7 +187,7 @@ class RosGraph:
             if not isinstance(sample, RawSample):
                 continue
             try:
-                message = self.node.codec.decode(sample.payload, PARTICIPANT_INFO)
+                message: Any = self.node.codec.decode(sample.payload, PARTICIPANT_INFO)
             except MalformedSample as exc:
                 self.node.warn(f"{DISCOVERY_TOPIC}: dropped a sample: {exc}")
                 continue

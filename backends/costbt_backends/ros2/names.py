@@ -154,16 +154,17 @@ def validate_full_name(name: str) -> str:
     Raises:
         RosNameError: it is not absolute, has a bad token, or is longer than 255 characters.
     """
+    problem: str | None = None
     if not name.startswith("/") or name == "/":
-        raise RosNameError(f"{name!r} is not a fully qualified ROS 2 name (e.g. /costbt/human/present)")
-    if name.endswith("/"):
-        raise RosNameError(f"name {name!r} is invalid: it must not end with '/'")
-    for token in name[1:].split("/"):
-        problem = _token_problem(token)
-        if problem is not None:
-            raise RosNameError(f"name {name!r} is invalid: {problem}")
-    if len(name) > MAX_NAME_LENGTH:
-        raise RosNameError(f"name {name!r} is longer than {MAX_NAME_LENGTH} characters")
+        problem = "it must start with '/' and name something (e.g. /costbt/human/present); resolve it first"
+    elif name.endswith("/"):
+        problem = "it must not end with '/'"
+    elif len(name) > MAX_NAME_LENGTH:
+        problem = f"it is longer than {MAX_NAME_LENGTH} characters"
+    else:
+        problem = next((p for p in map(_token_problem, name[1:].split("/")) if p is not None), None)
+    if problem is not None:
+        raise RosNameError(f"{name!r} is not an absolute ROS 2 name: {problem}")
     return name
 
 

@@ -6,7 +6,9 @@
         --scenario trees/paper/cooperative.scenario.yaml --speed 10
     costbt run trees/paper/experiment.xml --backend ros2          # in another shell
 
-It serves ``costbt_interfaces/action/ExecuteTask`` on ``/costbt/execute_task`` with the sim's
+It serves ``costbt_interfaces/action/ExecuteTask`` on ``costbt/execute_task`` (in its namespace:
+``/costbt/execute_task`` by default; ``--ros-args -r __ns:=/robot1`` makes it ``/robot1/costbt/execute_task``
+and its pose ``/robot1/costbt/robot/pose``, as the ``ros2`` backend resolves them) with the sim's
 :class:`~costbt_backends.sim.cell.Cell` (``action_type`` ``PickAndPlace``/``MoveTo``/``Pick``/``Place``
 → the cell's ``pick_and_place``/``move``/``pick``/``place`` on ``task_id``) and publishes what the
 cell shows: ``/costbt/human/present`` and the poses (sensor data QoS, every step), and every task
@@ -43,7 +45,7 @@ from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.action_common import stamp_now
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.node import Ros2Node, domain_id_from_env
-from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_POSE, HUMAN_PRESENT, PHASES, ROBOT_POSE, Intention
+from costbt_backends.ros2.world import PHASES, Intention, WorldTopics
 from costbt_backends.sim.cell import CANCELLED, FAILED, RUNNING, SUCCEEDED, Cell, CellError
 from costbt_backends.sim.scenario import Scenario
 
@@ -87,11 +89,18 @@ class RobotProcess:
         node: Ros2Node,
         cell: Cell,
         speed: float = 1.0,
-        action: str = "/costbt/execute_task",
+        action: str = "costbt/execute_task",
         report: Callable[[str], None] | None = None,
+        topics: WorldTopics | None = None,
     ) -> None:
-        """Create the action server and the publishers; ``report`` gets one line per task event."""
+        """Create the action server and the publishers; ``report`` gets one line per task event.
+
+        ``action`` and ``topics`` (default :class:`~costbt_backends.ros2.world.WorldTopics`) are
+        resolved by ``node``: in its namespace, with its remappings.
+        """
         self.node = node
+        self.topics = t = (topics or WorldTopics()).resolved(node)
+        self.action = node.resolve_name(action)
         self.report = report
         self.cell = cell
         self.speed = speed
@@ -101,13 +110,13 @@ class RobotProcess:
         self._events: list[tuple[str, str, str]] = []  # (task, agent, phase) from the cell's sink
         self._claims_heard: queue.SimpleQueue[tuple[int, str, str]] = queue.SimpleQueue()  # (code, worker, task)
         cell.sink = self._on_cell_event
-        self.present = node.publisher(HUMAN_PRESENT, "std_msgs/msg/Bool", ros_qos.SENSOR_DATA)
-        self.human_pose = node.publisher(HUMAN_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
-        self.robot_pose = node.publisher(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
-        self.intentions = node.publisher(HUMAN_INTENTION, "costbt_interfaces/msg/HumanIntention", ros_qos.DEFAULT)
-        self.server = ActionServer(node, action, self.types.execute_task, self._execute, accept=self._accept)
+        self.present = node.publisher(t.human_present, "std_msgs/msg/Bool", ros_qos.SENSOR_DATA)
+        self.human_pose = node.publisher(t.human_pose, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
+        self.robot_pose = node.publisher(t.robot_pose, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
+        self.intentions = node.publisher(t.human_intention, "costbt_interfaces/msg/HumanIntention", ros_qos.DEFAULT)
+        self.server = ActionServer(node, self.action, self.types.execute_task, self._execute, accept=self._accept)
         self.claims = node.subscription(
-            HUMAN_INTENTION,
+            t.human_intention,
             "costbt_interfaces/msg/HumanIntention",
             self._on_intention,
             ros_qos.DEFAULT,
@@ -169,7 +178,7 @@ class RobotProcess:
                 else:  # the worker gives it back (the page's "give back" or "undo"): the cell's abandon
                     cell.release(worker, task)
             except CellError as exc:
-                self.node.warn(f"{HUMAN_INTENTION}: ignored a {what} of {task!r} by {worker!r}: {exc}")
+                self.node.warn(f"{self.topics.human_intention}: ignored a {what} of {task!r} by {worker!r}: {exc}")
         while True:
             try:
                 ticket = self._inbox.get_nowait()
@@ -289,6 +298,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
+    from costbt_backends.ros2.names import RosNameError
+    from costbt_backends.ros2.ros_args import RosArgsError, parse_ros_args, split_ros_args
     from costbt_backends.sim.scenario import load_scenario
     from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error, render_concise
 
@@ -303,8 +314,15 @@ def _main(argv: list[str] | None) -> int:
     parser.add_argument("--speed", type=float, default=1.0, help="virtual seconds per wall second")
     parser.add_argument("--period", type=float, default=None, help="wall seconds per step (default: the scenario's)")
     parser.add_argument("--seed", type=int, default=None)
-    parser.add_argument("--action", default="/costbt/execute_task")
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--action", default="costbt/execute_task", help="the action's name (relative: in the node's namespace)"
+    )
+    rest, ros_tokens = split_ros_args(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(rest)
+    try:
+        node_args = parse_ros_args(ros_tokens or ()).for_node("costbt_robot")
+    except RosArgsError as exc:
+        parser.error(f"--ros-args: {exc}")
     # Bounded where read: NaN or inf made the first cell step raise (a traceback), a NaN period made
     # stop.wait raise, a period <= 0 busy-looped. The period bounds are `costbt run`'s and a scenario's.
     max_speed, min_period, max_period = 1000.0, 0.001, 86_400.0
@@ -320,15 +338,24 @@ def _main(argv: list[str] | None) -> int:
             domain_id = domain_id_from_env()
         except ValueError as exc:
             raise DiagnosticError([error("ROS101", str(exc), SourceSpan("$ROS_DOMAIN_ID", 1, 1))]) from None
-        node = Ros2Node("costbt_robot", domain_id=domain_id)
+        try:
+            node = Ros2Node(
+                node_args.name, namespace=node_args.namespace, remappings=node_args.remappings, domain_id=domain_id
+            )
+        except RosNameError as exc:
+            raise DiagnosticError([error("ROS102", str(exc), SourceSpan("--ros-args", 1, 1))]) from None
     except DiagnosticError as exc:
         print("\n".join(render_concise(d) for d in exc.diagnostics), file=sys.stderr)
         return 1
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
-        robot = RobotProcess(node, cell, args.speed, args.action, report=lambda line: print(line, flush=True))
-        print(f"robot ready on domain {node.domain_id}: {args.action}", flush=True)
+        try:
+            robot = RobotProcess(node, cell, args.speed, args.action, report=lambda line: print(line, flush=True))
+        except RosNameError as exc:
+            print(render_concise(error("ROS102", str(exc), SourceSpan("--ros-args", 1, 1))), file=sys.stderr)
+            return 1
+        print(f"robot ready on domain {node.domain_id}: {robot.action} (node {node.full_name})", flush=True)
         try:
             robot.run(args.period if args.period is not None else scenario.period, scenario.duration, stop)
         except KeyboardInterrupt:

@@ -92,17 +92,17 @@ class RosArgs:
         """The node called ``name`` in ``namespace`` in code, after these arguments.
 
         ``__node``/``__ns`` rules rename and move it (the first that applies wins, as in rcl);
-        name remappings and parameters for all nodes or for this node (by its name in code) follow
-        in order; a later parameter of the same name wins.
+        name remappings for all nodes or for this node (by its name in code) follow in order;
+        parameters for all nodes, then this node's (which win, as in rclcpp), a later one of the
+        same name winning.
         """
         applies = [r for r in self.remaps if r.node is None or r.node == name]
         final_name = next((r.target for r in applies if r.source in _NODE_KEYS), name)
         final_ns = next((r.target for r in applies if r.source == _NS_KEY), normalize_namespace(namespace))
         rules = tuple((r.source, r.target) for r in applies if r.source not in (*_NODE_KEYS, _NS_KEY))
         params: dict[str, Any] = {}
-        for node, key, value in self.params:
-            if node is None or node == name:
-                params[key] = value
+        for _node, key, value in [*(p for p in self.params if p[0] is None), *(p for p in self.params if p[0] == name)]:
+            params[key] = value
         return NodeArgs(final_name, final_ns, rules, params)
 
 

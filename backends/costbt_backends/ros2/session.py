@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.backend import Ros2Link, _build, join
-from costbt_backends.ros2.world import HUMAN_INTENTION, HUMAN_INTENTION_TYPE, Intention, WorldSnapshot
+from costbt_backends.ros2.world import HUMAN_INTENTION_TYPE, Intention, WorldSnapshot
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.node import NodeRuntimeError
 from costbt_dsl.runtime.runner import RunObserver, halt_tree, root_tick, stop_after_error
@@ -121,9 +121,11 @@ class Ros2Session:
     def open(cls, loaded: Loaded, request: RunRequest, observer: RunObserver | None = None) -> Ros2Session:
         """Join the domain (the backend's :func:`~costbt_backends.ros2.backend.join`), settle, build the tree.
 
-        ``request.extra`` takes the backend's keys (``action``, ``answer_timeout``, ``halt_bound``,
-        ``discovery_grace``, ``world_timeout``); the server being absent is not an error here (its
-        leaves fail with the reason, as in ``costbt run``). The tick mode is ``request.options``'.
+        ``request.extra`` takes the backend's keys (``ros_args``, ``world_topics``, ``action``,
+        ``answer_timeout``, ``halt_bound``, ``discovery_grace``, ``world_timeout``, ``clock_timeout``;
+        the node is ``costbt_serve`` unless ``-r __node:=`` renames it); the server being absent is
+        not an error here (its leaves fail with the reason, as in ``costbt run``). The tick mode is
+        ``request.options``'.
 
         Raises:
             DiagnosticError: ``$ROS_DOMAIN_ID`` is invalid (ROS101), or the interfaces or the
@@ -136,10 +138,10 @@ class Ros2Session:
         link = join(loaded, request, "costbt_serve")
         try:
             # made before the waits, so the robot has discovered it by the first claim
-            intentions = link.node.publisher(HUMAN_INTENTION, HUMAN_INTENTION_TYPE, ros_qos.DEFAULT)
+            intentions = link.node.publisher(link.world.topics.human_intention, HUMAN_INTENTION_TYPE, ros_qos.DEFAULT)
             link.settle(request)
             root_bb = Blackboard()
-            tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory)
+            tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory, link.clock)
             feed = link.feed(tree, root_bb, loaded, scenario, request)
             return cls(link, intentions, tree, root_bb, observer, feed, request.options.tick_mode)
         except BaseException:

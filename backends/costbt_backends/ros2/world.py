@@ -1,16 +1,22 @@
 """The cell's world state from ROS 2 topics, kept current for the tree's blackboard.
 
-Topics and the QoS each is read with:
+Topics (:class:`WorldTopics`: each a setting, these names by default) and the QoS each is read with:
 
-=================================  ==================================  ===============================
-topic                              type                                QoS
-=================================  ==================================  ===============================
-``/costbt/human/present``          ``std_msgs/msg/Bool``               sensor data (best effort, 5)
-``/costbt/human/pose``             ``geometry_msgs/msg/PoseStamped``   sensor data (best effort, 5)
-``/costbt/robot/pose``             ``geometry_msgs/msg/PoseStamped``   sensor data (best effort, 5)
-``/costbt/human/intention``        ``costbt_interfaces/msg/            default (reliable, 10): a lost
-                                   HumanIntention``                    claim would mislead the plan
-=================================  ==================================  ===============================
+===================  =============================  ==================================  ==========================
+setting              default name                   type                                QoS
+===================  =============================  ==================================  ==========================
+``human_present``    ``/costbt/human/present``      ``std_msgs/msg/Bool``               sensor data (best effort)
+``human_pose``       ``/costbt/human/pose``         ``geometry_msgs/msg/PoseStamped``   sensor data (best effort)
+``robot_pose``       ``costbt/robot/pose``          ``geometry_msgs/msg/PoseStamped``   sensor data (best effort)
+``human_intention``  ``/costbt/human/intention``    ``costbt_interfaces/msg/            default (reliable, 10): a
+                                                    HumanIntention``                    lost claim would mislead
+===================  =============================  ==================================  ==========================
+
+Names are resolved by the node (:meth:`~costbt_backends.ros2.node.Ros2Node.resolve_name`): the
+robot's own pose is relative, so in namespace ``/robot1`` it is ``/robot1/costbt/robot/pose``
+(``/costbt/robot/pose`` in the root namespace), while the cell's topics (the workers' presence,
+pose and intentions, shared by every robot of a fleet) are absolute; ``-r from:=to`` remappings
+and :meth:`WorldTopics.from_settings` (``extra["world_topics"]``) rename any of them.
 
 Intentions are the workers' and the robot's own work alike (``worker_id`` ``robot``: the robot
 process reports its claims, starts, releases and finished tasks there too), so ``task_claims`` and
@@ -29,7 +35,8 @@ from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 from costbt_backends.ros2 import qos as ros_qos
@@ -46,16 +53,55 @@ __all__ = [
     "TaskEvent",
     "WorldSnapshot",
     "WorldState",
+    "WorldTopics",
 ]
 
 HUMAN_PRESENT = "/costbt/human/present"
 HUMAN_POSE = "/costbt/human/pose"
 HUMAN_INTENTION = "/costbt/human/intention"
-ROBOT_POSE = "/costbt/robot/pose"
+#: Relative: the robot's own pose is in its node's namespace.
+ROBOT_POSE = "costbt/robot/pose"
 
 BOOL = "std_msgs/msg/Bool"
 POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
 HUMAN_INTENTION_TYPE = "costbt_interfaces/msg/HumanIntention"
+
+
+@dataclass(frozen=True)
+class WorldTopics:
+    """The world topics' names as written (resolved by the node that reads or publishes them)."""
+
+    human_present: str = HUMAN_PRESENT
+    human_pose: str = HUMAN_POSE
+    robot_pose: str = ROBOT_POSE
+    human_intention: str = HUMAN_INTENTION
+
+    @classmethod
+    def from_settings(cls, settings: Mapping[str, object] | None) -> WorldTopics:
+        """The defaults with ``settings``' names (``{"robot_pose": "/amcl_pose", …}``).
+
+        Raises:
+            ValueError: an unknown setting, or a name that is not a non-empty string.
+        """
+        if not settings:
+            return cls()
+        known = [f.name for f in fields(cls)]
+        changes: dict[str, str] = {}
+        for key, value in settings.items():
+            if key not in known:
+                raise ValueError(f"unknown world topic {key!r} (known: {', '.join(known)})")
+            if not isinstance(value, str) or not value:
+                raise ValueError(f"world topic {key!r} must be a topic name, got {value!r}")
+            changes[key] = value
+        return replace(cls(), **changes)
+
+    def resolved(self, node: Ros2Node) -> WorldTopics:
+        """These names fully qualified for ``node`` (its namespace and remappings).
+
+        Raises:
+            RosNameError: a name is invalid.
+        """
+        return WorldTopics(*(node.resolve_name(getattr(self, f.name)) for f in fields(self)))
 
 
 class Intention:
@@ -107,12 +153,15 @@ class WorldState:
         node: the node to subscribe on.
         tasks: the tree's task ids; intentions about other tasks are ignored with a warning
             (``None`` accepts any task id).
+        topics: the topics' names (default :class:`WorldTopics`' defaults); ``self.topics`` holds
+            them resolved.
     """
 
-    def __init__(self, node: Ros2Node, tasks: set[str] | None = None) -> None:
+    def __init__(self, node: Ros2Node, tasks: set[str] | None = None, topics: WorldTopics | None = None) -> None:
         """Subscribe to the four topics."""
         self.node = node
         self.tasks = tasks
+        self.topics = t = (topics or WorldTopics()).resolved(node)
         self._lock = threading.Lock()
         self._present: bool | None = None
         self._human: tuple[float, float, float] | None = None
@@ -123,20 +172,20 @@ class WorldState:
         self._changed = threading.Condition(self._lock)
         self._version = 0
         self.subscriptions = [
-            node.subscription(HUMAN_PRESENT, BOOL, self._on_present, ros_qos.SENSOR_DATA),
-            node.subscription(HUMAN_POSE, POSE_STAMPED, self._on_human_pose, ros_qos.SENSOR_DATA),
-            node.subscription(ROBOT_POSE, POSE_STAMPED, self._on_robot_pose, ros_qos.SENSOR_DATA),
+            node.subscription(t.human_present, BOOL, self._on_present, ros_qos.SENSOR_DATA),
+            node.subscription(t.human_pose, POSE_STAMPED, self._on_human_pose, ros_qos.SENSOR_DATA),
+            node.subscription(t.robot_pose, POSE_STAMPED, self._on_robot_pose, ros_qos.SENSOR_DATA),
             # ignore_own: what this process publishes there it records itself (record_own), never
             # through a local delivery (a write racing the reader's listener deadlocked: Ros2Node.subscription)
             node.subscription(
-                HUMAN_INTENTION, HUMAN_INTENTION_TYPE, self._on_intention, ros_qos.DEFAULT, ignore_own=True
+                t.human_intention, HUMAN_INTENTION_TYPE, self._on_intention, ros_qos.DEFAULT, ignore_own=True
             ),
         ]
         for name, ros_type in (
-            (HUMAN_PRESENT, BOOL),
-            (HUMAN_POSE, POSE_STAMPED),
-            (ROBOT_POSE, POSE_STAMPED),
-            (HUMAN_INTENTION, HUMAN_INTENTION_TYPE),
+            (t.human_present, BOOL),
+            (t.human_pose, POSE_STAMPED),
+            (t.robot_pose, POSE_STAMPED),
+            (t.human_intention, HUMAN_INTENTION_TYPE),
         ):
             node.watch_inconsistent(name, ros_type, self._on_inconsistent)
 
@@ -186,7 +235,7 @@ class WorldState:
             self._bump()
 
     def _on_human_pose(self, message: Any) -> None:
-        position = self._position(HUMAN_POSE, message)
+        position = self._position(self.topics.human_pose, message)
         if position is None:
             return
         with self._lock:
@@ -194,7 +243,7 @@ class WorldState:
             self._bump()
 
     def _on_robot_pose(self, message: Any) -> None:
-        position = self._position(ROBOT_POSE, message)
+        position = self._position(self.topics.robot_pose, message)
         if position is None:
             return
         with self._lock:
@@ -208,10 +257,10 @@ class WorldState:
     def _on_intention(self, message: Any) -> None:
         task, worker, code = str(message.task_id), str(message.worker_id), int(message.intention)
         if self.tasks is not None and task not in self.tasks:
-            self.node.warn(f"{HUMAN_INTENTION}: ignored an intention about unknown task {task!r}")
+            self.node.warn(f"{self.topics.human_intention}: ignored an intention about unknown task {task!r}")
             return
         if not worker:
-            self.node.warn(f"{HUMAN_INTENTION}: ignored an intention without a worker_id")
+            self.node.warn(f"{self.topics.human_intention}: ignored an intention without a worker_id")
             return
         with self._lock:
             # An intention that changes nothing is no event: the same claim heard twice (published
@@ -230,7 +279,7 @@ class WorldState:
                 self._claims.pop(task, None)
                 self._done.append(task)
             elif code != Intention.START:
-                self.node.warn(f"{HUMAN_INTENTION}: ignored unknown intention code {code} for {task!r}")
+                self.node.warn(f"{self.topics.human_intention}: ignored unknown intention code {code} for {task!r}")
                 return
             self._events.append(TaskEvent(task, worker, PHASES[code]))
             self._bump()
