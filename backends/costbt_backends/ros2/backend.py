@@ -322,8 +322,11 @@ def _build(
     clock: Clock | None = None,
 ) -> Any:
     """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only), on ``clock`` (default: wall)."""
+    from costbt_backends.ros2.sim_clock import SimClock
     from costbt_dsl.backend import backend_factory
 
+    if isinstance(clock, SimClock):
+        clock.zero()  # tree time 0 is now, as a WallClock made here would have it
     nodes = factory if factory is not None else backend_factory(Ros2Backend())
     return nodes.build(
         loaded,

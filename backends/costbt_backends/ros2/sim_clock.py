@@ -5,10 +5,10 @@ With ``-p use_sim_time:=true`` a ROS node's time is the latest ``rosgraph_msgs/m
 rclcpp's time source reads it, which matches reliable publishers too). :class:`SimClock` is costbt's
 clock protocol (:class:`~costbt_dsl.runtime.clock.Clock`) on that time:
 
-- :meth:`SimClock.now` is the simulation time elapsed since the first ``/clock`` message the run
-  saw (the tree's time starts at 0 as on every backend; :attr:`SimClock.epoch` is that first
-  message's absolute time), so traces, ``Timeout``/``Delay``/``Sleep`` timers and the tick period
-  are in simulation seconds;
+- :meth:`SimClock.now` is the simulation time elapsed since the clock's zero: the first ``/clock``
+  message, moved to the latest one by :meth:`SimClock.zero` when the tree is built (the tree's
+  time starts at 0 as on every backend; :attr:`SimClock.epoch` is the zero's absolute time), so
+  traces, ``Timeout``/``Delay``/``Sleep`` timers and the tick period are in simulation seconds;
 - :meth:`SimClock.wait_until` blocks until simulation time reaches a point: ticks are paced on sim
   time (a simulation running at 10x ticks 10x faster than wall time, a paused one does not tick);
 - :meth:`SimClock.wait_started` waits (boundedly) for the first message.
@@ -85,6 +85,11 @@ class SimClock(Clock):
                 self._epoch_ns = t
             self._latest_ns = t
             self._changed.notify_all()
+
+    def zero(self) -> None:
+        """Make the latest simulation time the clock's zero (nothing pending may be on its timers)."""
+        with self._changed:
+            self._epoch_ns = self._latest_ns
 
     def now(self) -> float:
         """Simulation seconds since the first ``/clock`` message (0 before it), on a 1 ns grid."""
