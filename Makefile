@@ -6,7 +6,7 @@ PIP    := $(VENV)/bin/pip
 STAMP  := $(VENV)/.installed
 SUDO   := $(if $(filter 0,$(shell id -u)),,sudo)
 
-.PHONY: demo diagrams test lint typecheck unit bench system clean
+.PHONY: demo diagrams test lint typecheck unit test-py310 bench system clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -52,7 +52,31 @@ typecheck: $(STAMP)
 unit: $(STAMP) system
 	$(PY) -m pytest
 
-test: lint typecheck unit
+# ROS 2 Humble (Ubuntu 22.04) ships Python 3.10: the ros2 tests run on it too, in a second venv. The
+# interpreter is pyenv's newest 3.10 (installed with `pyenv install` when missing), else a python3.10
+# on PATH that runs; PYTHON310=/path/to/python3.10 overrides both.
+VENV310  := .venv-py310
+STAMP310 := $(VENV310)/.installed
+$(STAMP310): pyproject.toml
+	@py="$(PYTHON310)"; \
+	if [ -z "$$py" ] && command -v pyenv >/dev/null 2>&1; then \
+	  v=$$(pyenv latest 3.10 2>/dev/null) || { echo "installing Python 3.10 with pyenv"; pyenv install --skip-existing 3.10 && v=$$(pyenv latest 3.10); }; \
+	  py="$$(pyenv root)/versions/$$v/bin/python3.10"; \
+	fi; \
+	if [ -z "$$py" ] && python3.10 -c pass >/dev/null 2>&1; then py=$$(command -v python3.10); fi; \
+	if [ -z "$$py" ] || ! "$$py" -c pass; then \
+	  echo "Python 3.10 not found: install pyenv (https://github.com/pyenv/pyenv) or set PYTHON310=/path/to/python3.10"; exit 1; \
+	fi; \
+	echo "Python 3.10 venv with $$py"; \
+	"$$py" -m venv $(VENV310)
+	$(VENV310)/bin/pip install --quiet --upgrade pip
+	$(VENV310)/bin/pip install --quiet -e '.[test,ros2]'
+	touch $(STAMP310)
+
+test-py310: $(STAMP310)
+	$(VENV310)/bin/python -m pytest tests/ros2
+
+test: lint typecheck unit test-py310
 
 bench: $(STAMP)
 	$(PY) bench/run_bench.py
@@ -64,4 +88,4 @@ bench: $(STAMP)
 	$(PY) bench/bench_ros2.py
 
 clean:
-	rm -rf $(VENV) out build *.egg-info
+	rm -rf $(VENV) $(VENV310) out build *.egg-info
