@@ -317,3 +317,46 @@ def test_cli_run_in_a_namespace_with_a_remapped_world_topic(
     assert "SUCCESS after" in done.stdout, done.stdout
     assert goals == ["gear1"]
     assert seen_in_graph.is_set()
+
+
+PAPER_TREE = REPO / "trees" / "paper" / "experiment.xml"
+PAPER_SCENARIO = REPO / "trees" / "paper" / "cooperative.scenario.yaml"
+
+
+def test_robot_process_in_a_namespace(make_node: MakeNode, types: RosTypes) -> None:
+    """``python -m costbt_backends.ros2.robot … --ros-args -r __ns:=/robot1``: its action and pose move into
+    ``/robot1``, the cell's topics stay global, and the graph lists ``/robot1/costbt_robot``."""
+    from costbt_backends.ros2.action_client import ActionClient
+
+    cmd = [sys.executable, "-m", "costbt_backends.ros2.robot", "--tree", str(PAPER_TREE)]
+    cmd += ["--scenario", str(PAPER_SCENARIO), "--period", "0.01", "--ros-args", "-r", "__ns:=/robot1"]
+    robot = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env())
+    try:
+        assert robot.stdout is not None
+        ready = robot.stdout.readline()
+        assert "/robot1/costbt/execute_task (node /robot1/costbt_robot)" in ready, ready
+        tree = make_node("tree")
+        poses: list[Any] = []
+        tree.subscription(
+            "/robot1/costbt/robot/pose", "geometry_msgs/msg/PoseStamped", poses.append, ros_qos.SENSOR_DATA
+        )
+        presence: list[Any] = []
+        tree.subscription("/costbt/human/present", "std_msgs/msg/Bool", presence.append, ros_qos.SENSOR_DATA)
+        client = ActionClient(tree, "/robot1/costbt/execute_task", types.execute_task)
+        assert client.wait_for_server(WAIT)
+        assert wait_until(lambda: poses and presence)
+        assert wait_until(lambda: "/robot1/costbt_robot" in {n.full_name for n in tree.graph()})
+    finally:
+        robot.terminate()
+        _out, err = robot.communicate(timeout=30)
+    assert robot.returncode == 0, err
+
+
+def test_robot_process_bad_ros_args_is_a_usage_error() -> None:
+    cmd = [sys.executable, "-m", "costbt_backends.ros2.robot", "--tree", str(PAPER_TREE)]
+    cmd += ["--scenario", str(PAPER_SCENARIO), "--ros-args", "-r", "__node:=9"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60, env=_env())
+    assert done.returncode == 2
+    assert done.stderr.splitlines()[-1].endswith(
+        "error: --ros-args: -r __node:=9: node name '9' is invalid: the token '9' starts with a digit"
+    )
