@@ -383,6 +383,8 @@ class DocumentBuilder:
             tasks=tuple(costbt.tasks),
             cost_model=costbt.cost_model,
             schedule=costbt.schedule,
+            ros_leaves=tuple(costbt.ros_leaves),
+            ros_settings=costbt.ros_settings,
         )
 
     @staticmethod

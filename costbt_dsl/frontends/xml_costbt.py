@@ -32,6 +32,7 @@ from lxml import etree
 from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error, warning
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS, WEIGHT_FIELDS
 from costbt_dsl.ir.document import Attribute
+from costbt_dsl.ir.ros import NAME_KEYS, RosLeaf, RosPortMap, RosRole, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
 COSTBT_NS = "https://costbt.dev/xml/1"
@@ -56,6 +57,32 @@ class CostbtPart:
     tasks: list[Task] = field(default_factory=list)
     cost_model: CostModel | None = None
     schedule: WeightSchedule | None = None
+    ros_leaves: list[RosLeaf] = field(default_factory=list)
+    ros_settings: RosSettings | None = None
+
+
+#: The element of each ROS leaf kind in ``<costbt:RosNodes>``, and of each port role in a leaf.
+ROS_KIND_TAGS: dict[str, str] = {
+    "action": "Action",
+    "service": "Service",
+    "publisher": "Publisher",
+    "subscriber": "Subscriber",
+}
+ROS_ROLE_TAGS: dict[str, str] = {"input": "Input", "output": "Output", "feedback": "Feedback"}
+_ROLE_OF_TAG: dict[str, RosRole] = {"Input": "input", "Output": "output", "Feedback": "feedback"}
+_PORT_ATTRS = frozenset({"port", "field", "default"})
+_SETTINGS_ATTRS = frozenset({"path", "distro"})
+_NAME_ATTRS = ("action_name", "service_name", "topic_name")
+
+
+def ros_kind_of_tag(local: str) -> str:
+    """The leaf kind an element name in ``<costbt:RosNodes>`` stands for (``Action`` → ``action``)."""
+    return local[:1].lower() + local[1:]
+
+
+def ros_tag_of_kind(kind: str) -> str:
+    """The element name of a leaf kind (``action`` → ``Action``), also for a kind that is not one."""
+    return ROS_KIND_TAGS.get(kind, kind[:1].upper() + kind[1:])
 
 
 class _Reader:
@@ -250,6 +277,114 @@ class _Reader:
         return WeightSchedule(tuple(rules), default, self.span_of(el))
 
 
+    # -- ROS leaves ----------------------------------------------------------------------
+    def ros_settings(self, el: etree._Element) -> RosSettings:
+        a = self.attrs(el, _SETTINGS_ATTRS, "<costbt:RosInterfaces>")
+        spans = tuple((k, a[k].span) for k in ("path", "distro") if k in a)
+        paths = tuple(self.items(a["path"])) if "path" in a else ()
+        distro = a["distro"].value if "distro" in a else None
+        return RosSettings(paths, distro, self.span_of(el), spans)
+
+    def ros_leaf(self, el: etree._Element, comments_before: tuple[str, ...]) -> RosLeaf | None:
+        """The leaf of one ``<costbt:Action>`` (…) element, or None after reporting."""
+        local = etree.QName(el).localname
+        kind = ros_kind_of_tag(local)
+        what = f"<costbt:{local}>"
+        span = self.span_of(el)
+        name_key = NAME_KEYS.get(kind)
+        by_name: dict[str, Attribute] = {}
+        options: list[tuple[str, str]] = []
+        option_spans: list[tuple[str, SourceSpan]] = []
+        for a in self.attributes_of(el):
+            fixed = a.name in ("ID", "type", "description") or a.name == name_key
+            if name_key is None and a.name in _NAME_ATTRS and not any(n in by_name for n in _NAME_ATTRS):
+                fixed = True  # an unknown kind: the first *_name is its name (the validator reports the kind)
+            if fixed:
+                by_name[a.name] = a
+            else:
+                options.append((a.name, a.value))
+                option_spans.append((a.name, a.span))
+        if name_key is not None:
+            name_attr = by_name.get(name_key)
+        else:
+            name_attr = next((by_name[n] for n in _NAME_ATTRS if n in by_name), None)
+        missing = [k for k in ("ID", "type") if k not in by_name]
+        if name_attr is None:
+            missing.insert(1, name_key or "action_name")
+        for k in missing:
+            self.report(error("TASK003", f"{what} needs a '{k}' attribute", span))
+        if missing or name_attr is None:
+            return None
+        ports: list[RosPortMap] = []
+        pending: list[str] = []
+        for child in el:
+            if isinstance(child, etree._Comment):
+                pending.append(child.text or "")
+                continue
+            if not isinstance(child.tag, str):
+                continue
+            cq = etree.QName(child)
+            if cq.namespace != COSTBT_NS or cq.localname not in _ROLE_OF_TAG:
+                msg = f"<{cq.localname}> cannot appear in {what} (use Input, Output, Feedback)"
+                self.report(error("TASK002", msg, self.span_of(child)))
+                continue
+            port = self.ros_port(child, _ROLE_OF_TAG[cq.localname], tuple(pending))
+            pending = []
+            if port is not None:
+                ports.append(port)
+        spans = [("id", by_name["ID"].span), ("ros_name", name_attr.span), ("type", by_name["type"].span)]
+        if "description" in by_name:
+            spans.append(("description", by_name["description"].span))
+        return RosLeaf(
+            id=by_name["ID"].value,
+            kind=kind,  # type: ignore[arg-type]  # the validator reports a kind that is not one
+            ros_name=name_attr.value,
+            type=by_name["type"].value,
+            ports=tuple(ports),
+            options=tuple(options),
+            description=by_name["description"].value if "description" in by_name else "",
+            span=span,
+            field_spans=tuple(spans + option_spans),
+            comments_before=comments_before,
+        )
+
+    def ros_port(self, el: etree._Element, role: RosRole, comments_before: tuple[str, ...]) -> RosPortMap | None:
+        what = f"<costbt:{ROS_ROLE_TAGS[role]}>"
+        a = self.attrs(el, _PORT_ATTRS, what)
+        missing = [k for k in ("port", "field") if k not in a]
+        for k in missing:
+            self.report(error("TASK003", f"{what} needs a '{k}' attribute", self.span_of(el)))
+        if missing:
+            return None
+        return RosPortMap(
+            port=a["port"].value,
+            field=a["field"].value,
+            role=role,
+            default=a["default"].value if "default" in a else None,
+            span=self.span_of(el),
+            field_spans=tuple((k, a[k].span) for k in ("port", "field", "default") if k in a),
+            comments_before=comments_before,
+        )
+
+    def ros_nodes(self, el: etree._Element, part: CostbtPart) -> None:
+        pending: list[str] = []
+        for child in el:
+            if isinstance(child, etree._Comment):
+                pending.append(child.text or "")
+                continue
+            if not isinstance(child.tag, str):
+                continue
+            cq = etree.QName(child)
+            if cq.namespace != COSTBT_NS:
+                msg = f"<{cq.localname}> cannot appear in <costbt:RosNodes> (use Action, Service, Publisher, Subscriber)"
+                self.report(error("TASK002", msg, self.span_of(child)))
+                continue
+            leaf = self.ros_leaf(child, tuple(pending))
+            pending = []
+            if leaf is not None:
+                part.ros_leaves.append(leaf)
+
+
 def read_costbt(
     elements: Iterable[etree._Element],
     span_of: Callable[[etree._Element], SourceSpan],
@@ -291,11 +426,19 @@ def read_costbt(
                 report(error("TASK002", "only one <costbt:WeightSchedule> per file", span_of(el)))
             else:
                 part.schedule = r.schedule(el)
+        elif q.localname == "RosInterfaces":
+            if part.ros_settings is not None:
+                report(error("TASK002", "only one <costbt:RosInterfaces> per file", span_of(el)))
+            else:
+                part.ros_settings = r.ros_settings(el)
+        elif q.localname == "RosNodes":
+            r.ros_nodes(el, part)
         else:
             report(
                 error(
                     "TASK002",
-                    f"<costbt:{q.localname}> is not a costbt element (use Tasks, CostModel, WeightSchedule)",
+                    f"<costbt:{q.localname}> is not a costbt element "
+                    "(use Tasks, CostModel, WeightSchedule, RosInterfaces, RosNodes)",
                     span_of(el),
                 )
             )

@@ -19,6 +19,7 @@ from functools import lru_cache
 from typing import Literal
 
 from costbt_dsl.diagnostics import SourceSpan
+from costbt_dsl.ir.ros import RosLeaf, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightSchedule
 
 #: Pre/post-condition attributes, in the order BT.CPP evaluates the pre-conditions.
@@ -236,6 +237,8 @@ class Document:
         tasks: the paper's tasks (costbt extension), in order.
         cost_model: which cost terms, ε and ergonomics method (costbt extension), if given.
         schedule: the weight schedule (costbt extension), if given.
+        ros_leaves: the ROS leaves declared in the document (costbt extension, :mod:`costbt_dsl.ir.ros`).
+        ros_settings: where the document's ROS interface files are and which distribution, if given.
     """
 
     path: str
@@ -255,6 +258,8 @@ class Document:
     tasks: tuple[Task, ...] = ()
     cost_model: CostModel | None = None
     schedule: WeightSchedule | None = None
+    ros_leaves: tuple[RosLeaf, ...] = ()
+    ros_settings: RosSettings | None = None
 
     def all_documents(self) -> list[Document]:
         """This document and every included document, depth first, includes before their includer."""
@@ -284,6 +289,10 @@ class Document:
     def task_list(self) -> list[Task]:
         """Every task of this document and its includes (included first)."""
         return [t for doc in self.all_documents() for t in doc.tasks]
+
+    def ros_leaf_list(self) -> list[RosLeaf]:
+        """Every declared ROS leaf of this document and its includes (included first)."""
+        return [leaf for doc in self.all_documents() for leaf in doc.ros_leaves]
 
     def model_list(self) -> list[NodeModel]:
         """Every node model of this document and its includes."""

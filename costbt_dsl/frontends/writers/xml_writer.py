@@ -24,11 +24,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS
-from costbt_dsl.frontends.xml_costbt import COSTBT_NS
+from costbt_dsl.frontends.xml_costbt import COSTBT_NS, ROS_ROLE_TAGS, ros_tag_of_kind
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Document, Include, Node, NodeModel, TreeDef
+from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
-__all__ = ["format_number", "write_xml"]
+__all__ = ["format_number", "ros_leaf_fields", "ros_port_fields", "ros_settings_fields", "write_xml"]
 
 _INDENT = "  "
 _MODEL_TAGS = {
@@ -105,7 +106,7 @@ class _Writer:
         for prefix in dict.fromkeys(prefixes):
             if prefix != "xml" and prefix not in declared:
                 pairs.append((f"xmlns:{prefix}", _KNOWN_PREFIXES.get(prefix, f"urn:costbt:prefix:{prefix}")))
-        if doc.tasks or doc.cost_model is not None or doc.schedule is not None:
+        if doc.tasks or doc.cost_model is not None or doc.schedule is not None or has_ros(doc):
             pairs.append(("xmlns:costbt", COSTBT_NS))
         self.lines.append('<?xml version="1.0" encoding="UTF-8"?>')
         self.comments(0, doc.comments_before)
@@ -214,6 +215,26 @@ class _Writer:
             self.emit(1, f"<costbt:CostModel{_attrs(cost_model_fields(doc.cost_model))}/>")
         if doc.schedule is not None:
             self.schedule(doc.schedule)
+        if doc.ros_settings is not None:
+            self.emit(1, f"<costbt:RosInterfaces{_attrs(ros_settings_fields(doc.ros_settings))}/>")
+        if doc.ros_leaves:
+            self.emit(1, "<costbt:RosNodes>")
+            for leaf in doc.ros_leaves:
+                self.ros_leaf(leaf)
+            self.emit(1, "</costbt:RosNodes>")
+
+    def ros_leaf(self, leaf: RosLeaf) -> None:
+        self.comments(2, leaf.comments_before)
+        tag = f"costbt:{ros_tag_of_kind(leaf.kind)}"
+        start = f"<{tag}{_attrs(ros_leaf_fields(leaf))}"
+        if not leaf.ports:
+            self.emit(2, start + "/>")
+            return
+        self.emit(2, start + ">")
+        for port in leaf.ports:
+            self.comments(3, port.comments_before)
+            self.emit(3, f"<costbt:{ROS_ROLE_TAGS[port.role]}{_attrs(ros_port_fields(port))}/>")
+        self.emit(2, f"</{tag}>")
 
     def schedule(self, schedule: WeightSchedule) -> None:
         default = written_default(schedule)
@@ -314,6 +335,38 @@ def rule_fields(rule: WeightRule) -> list[tuple[str, str]]:
 def is_implicit_default(rule: WeightRule) -> bool:
     """True for the default rule a reader makes when the schedule has none."""
     return rule.when is None and not rule.field_spans and rule.name == "default" and rule.weights == Weights()
+
+
+def has_ros(doc: Document) -> bool:
+    """True when ``doc`` declares ROS leaves or interface settings."""
+    return bool(doc.ros_leaves) or doc.ros_settings is not None
+
+
+def ros_leaf_fields(leaf: RosLeaf) -> list[tuple[str, str]]:
+    """A leaf's XML attributes: ``ID``, the name attribute, ``type``, ``description``, then the options."""
+    pairs = [("ID", leaf.id), (leaf.name_port, leaf.ros_name), ("type", leaf.type)]
+    if leaf.description or any(n == "description" for n, _ in leaf.field_spans):
+        pairs.append(("description", leaf.description))
+    pairs.extend(leaf.options)
+    return pairs
+
+
+def ros_port_fields(port: RosPortMap) -> list[tuple[str, str]]:
+    """A port mapping's XML attributes: ``port``, ``field`` and, when set, ``default``."""
+    pairs = [("port", port.port), ("field", port.field)]
+    if port.default is not None:
+        pairs.append(("default", port.default))
+    return pairs
+
+
+def ros_settings_fields(settings: RosSettings) -> list[tuple[str, str]]:
+    """``<costbt:RosInterfaces>`` attributes: ``path`` (``;``-separated) and ``distro``, when set."""
+    pairs: list[tuple[str, str]] = []
+    if settings.interfaces or any(n == "path" for n, _ in settings.field_spans):
+        pairs.append(("path", ";".join(settings.interfaces)))
+    if settings.distro is not None:
+        pairs.append(("distro", settings.distro))
+    return pairs
 
 
 def write_xml(doc: Document) -> str:
