@@ -102,6 +102,7 @@ from costbt_dsl.ir.document import (
     PortModel,
     TreeDef,
 )
+from costbt_dsl.ir.ros import NAME_KEYS, RosLeaf, RosPortMap, RosRole, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
 __all__ = ["CODES", "parse_yaml_file", "parse_yaml_string"]
@@ -144,6 +145,8 @@ _DOC_KEYS = (
     "tasks",
     "cost_model",
     "schedule",
+    "ros_interfaces",
+    "ros_nodes",
 )
 _TREE_KEYS = ("ID", "attributes", "root", "comments")
 _INCLUDE_KEYS = ("path", "ros_pkg", "comments")
@@ -153,6 +156,9 @@ _TASK_KEYS = (*TASK_FIELDS, "comments")
 _COST_KEYS = COST_MODEL_FIELDS
 _SCHEDULE_KEYS = ("rules", "default")
 _RULE_KEYS = ("name", "when", *WEIGHT_FIELDS)
+_ROS_SETTINGS_KEYS = ("path", "distro")
+_ROS_PORT_KEYS = ("comments", "input", "output", "feedback", "field", "default")
+_ROS_NAME_KEYS = ("action_name", "service_name", "topic_name")
 _NODE_STRUCTURE = ("children", "comments", "comments_end", "xml")
 
 _make_span = frozen_constructor(SourceSpan)
@@ -326,6 +332,13 @@ class _Reader:
                     tasks.append(task)
         cost_model = self.cost_model(pairs["cost_model"][1]) if "cost_model" in pairs else None
         schedule = self.schedule(pairs["schedule"][1]) if "schedule" in pairs else None
+        ros_settings = self.ros_settings(pairs["ros_interfaces"][1]) if "ros_interfaces" in pairs else None
+        ros_leaves: list[RosLeaf] = []
+        if "ros_nodes" in pairs:
+            for item in self.sequence(pairs["ros_nodes"][1], "ros_nodes"):
+                leaf = self.ros_leaf(item)
+                if leaf is not None:
+                    ros_leaves.append(leaf)
         return Document(
             path=self.path,
             format_version=fmt,
@@ -344,6 +357,8 @@ class _Reader:
             tasks=tuple(tasks),
             cost_model=cost_model,
             schedule=schedule,
+            ros_leaves=tuple(ros_leaves),
+            ros_settings=ros_settings,
         )
 
     def comments(self, pairs: dict[str, tuple[ScalarNode, YamlNode]], key: str) -> tuple[str, ...]:
@@ -682,6 +697,111 @@ class _Reader:
         else:
             default = WeightRule(None, Weights(), "default", self.span(node))
         return WeightSchedule(tuple(rules), default, self.span(node))
+
+    # -- ROS leaves ----------------------------------------------------------------------
+    def ros_settings(self, node: YamlNode) -> RosSettings:
+        found = dict((k.value, (k, v)) for k, v in self.mapping(node, "ros_interfaces", _ROS_SETTINGS_KEYS))
+        paths: tuple[str, ...] = ()
+        distro: str | None = None
+        if "path" in found:
+            value = found["path"][1]
+            if isinstance(value, ScalarNode):  # one folder may be written without a list
+                text = self.scalar(value, "path")
+                paths = (text,) if text else ()
+            else:
+                paths = self.strings(value, "path")
+        if "distro" in found:
+            distro = self.scalar(found["distro"][1], "distro")
+        spans = tuple((k, self.span(*found[k])) for k in _ROS_SETTINGS_KEYS if k in found)
+        return RosSettings(paths, distro, self.span(node), spans)
+
+    def ros_leaf(self, node: YamlNode) -> RosLeaf | None:
+        found = self.mapping(node, "a ROS leaf", None)
+        if not isinstance(node, MappingNode):
+            return None
+        pairs = dict((k.value, (k, v)) for k, v in found)
+        kind = self.scalar(pairs["kind"][1], "kind") if "kind" in pairs else None
+        name_key = NAME_KEYS.get(kind or "")
+        if name_key is None:  # an unknown kind (the validator reports it): the first *_name is its name
+            name_key = next((n for n in _ROS_NAME_KEYS if n in pairs), "action_name")
+        fixed = {"comments", "ID", "kind", name_key, "type", "description", "ports"}
+        missing = [k for k in ("ID", "kind", name_key, "type") if k not in pairs]
+        for k in missing:
+            self.report("YAML004", f"a ROS leaf needs '{k}'", node)
+        if missing or kind is None:
+            return None
+        texts: dict[str, str] = {}
+        for key in ("ID", name_key, "type", "description"):
+            if key in pairs:
+                text = self.scalar(pairs[key][1], key)
+                if text is None:
+                    return None
+                texts[key] = text
+        options: list[tuple[str, str]] = []
+        option_spans: list[tuple[str, SourceSpan]] = []
+        for k, v in found:
+            if k.value in fixed:
+                continue
+            text = self.scalar(v, f"option '{k.value}'")
+            if text is not None:
+                options.append((k.value, text))
+                option_spans.append((k.value, self.span(k, v)))
+        ports: list[RosPortMap] = []
+        if "ports" in pairs:
+            for item in self.sequence(pairs["ports"][1], "ports"):
+                port = self.ros_port(item)
+                if port is not None:
+                    ports.append(port)
+        spans = [("id", self.span(*pairs["ID"])), ("ros_name", self.span(*pairs[name_key]))]
+        spans.append(("type", self.span(*pairs["type"])))
+        if "description" in pairs:
+            spans.append(("description", self.span(*pairs["description"])))
+        return RosLeaf(
+            id=texts["ID"],
+            kind=kind,  # type: ignore[arg-type]  # the validator reports a kind that is not one
+            ros_name=texts[name_key],
+            type=texts["type"],
+            ports=tuple(ports),
+            options=tuple(options),
+            description=texts.get("description", ""),
+            span=self.span(node),
+            field_spans=tuple(spans + option_spans),
+            comments_before=self.comments(pairs, "comments"),
+        )
+
+    def ros_port(self, node: YamlNode) -> RosPortMap | None:
+        found = self.mapping(node, "a ROS port", _ROS_PORT_KEYS)
+        if not isinstance(node, MappingNode):
+            return None
+        pairs = dict((k.value, (k, v)) for k, v in found)
+        roles = [r for r in ("input", "output", "feedback") if r in pairs]
+        if len(roles) != 1:
+            msg = "a ROS port needs one of 'input', 'output', 'feedback' (the port's name)"
+            if roles:
+                msg = f"a ROS port has one role, not {len(roles)} ({', '.join(roles)}); keep one"
+            self.report("YAML004" if not roles else "YAML003", msg, node)
+            return None
+        if "field" not in pairs:
+            self.report("YAML004", "a ROS port needs 'field' (the message field's dotted path)", node)
+            return None
+        role: RosRole = roles[0]  # type: ignore[assignment]
+        port = self.scalar(pairs[role][1], role)
+        field_path = self.scalar(pairs["field"][1], "field")
+        default = self.scalar(pairs["default"][1], "default") if "default" in pairs else None
+        if port is None or field_path is None or ("default" in pairs and default is None):
+            return None
+        spans = [("port", self.span(*pairs[role])), ("field", self.span(*pairs["field"]))]
+        if "default" in pairs:
+            spans.append(("default", self.span(*pairs["default"])))
+        return RosPortMap(
+            port=port,
+            field=field_path,
+            role=role,
+            default=default,
+            span=self.span(node),
+            field_spans=tuple(spans),
+            comments_before=self.comments(pairs, "comments"),
+        )
 
 
 def _describe(node: YamlNode) -> str:

@@ -19,6 +19,7 @@ document written, spans aside.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import yaml
@@ -30,6 +31,7 @@ from costbt_dsl.frontends.writers.xml_writer import (
     written_default,
 )
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Attribute, Document, Include, Node, NodeModel, TreeDef
+from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, WeightSchedule
 
 __all__ = ["write_yaml"]
@@ -172,6 +174,56 @@ def _schedule(schedule: WeightSchedule) -> dict[str, Any]:
     return out
 
 
+_INT_TEXT = re.compile(r"-?(?:0|[1-9][0-9]*)\Z")
+_FLOAT_TEXT = re.compile(r"-?(?:0|[1-9][0-9]*)\.[0-9]+\Z")
+
+
+def _option_value(text: str) -> int | float | str:
+    """An option's raw text as YAML data: a plain number when it reads back as the same text."""
+    if _INT_TEXT.match(text):
+        return int(text)
+    if _FLOAT_TEXT.match(text) and repr(float(text)) == text:
+        return float(text)
+    return text
+
+
+def _ros_port(port: RosPortMap) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if port.comments_before:
+        out["comments"] = list(port.comments_before)
+    out[port.role] = port.port
+    out["field"] = port.field
+    if port.default is not None:
+        out["default"] = port.default
+    return out
+
+
+def _ros_leaf(leaf: RosLeaf) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if leaf.comments_before:
+        out["comments"] = list(leaf.comments_before)
+    out["ID"] = leaf.id
+    out["kind"] = leaf.kind
+    out[leaf.name_port] = leaf.ros_name
+    out["type"] = leaf.type
+    if leaf.description or any(n == "description" for n, _ in leaf.field_spans):
+        out["description"] = leaf.description
+    for name, value in leaf.options:
+        out[name] = _option_value(value)
+    if leaf.ports:
+        out["ports"] = [_ros_port(p) for p in leaf.ports]
+    return out
+
+
+def _ros_settings(settings: RosSettings) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if settings.interfaces or any(n == "path" for n, _ in settings.field_spans):
+        out["path"] = list(settings.interfaces)
+    if settings.distro is not None:
+        out["distro"] = settings.distro
+    return out
+
+
 def document_data(doc: Document) -> dict[str, Any]:
     """The document as plain YAML data (mappings in the order they are written)."""
     out: dict[str, Any] = {}
@@ -196,6 +248,10 @@ def document_data(doc: Document) -> dict[str, Any]:
         out["cost_model"] = _cost_model(doc.cost_model)
     if doc.schedule is not None:
         out["schedule"] = _schedule(doc.schedule)
+    if doc.ros_settings is not None:
+        out["ros_interfaces"] = _ros_settings(doc.ros_settings)
+    if doc.ros_leaves:
+        out["ros_nodes"] = [_ros_leaf(leaf) for leaf in doc.ros_leaves]
     if doc.comments_end:
         out["comments_end"] = list(doc.comments_end)
     return out
