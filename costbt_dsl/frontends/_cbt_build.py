@@ -31,6 +31,7 @@ from costbt_dsl.frontends._cbt_raw import (
     RawModel,
     RawNode,
     RawPort,
+    RawRosBody,
     RawTok,
     RawValue,
 )
@@ -50,6 +51,7 @@ from costbt_dsl.ir.document import (
     PortModel,
     TreeDef,
 )
+from costbt_dsl.ir.ros import NAME_KEYS, RosLeaf, RosPortMap, RosRole, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
 __all__ = ["MAX_DEPTH", "build_document", "decode_comment"]
@@ -67,6 +69,8 @@ _COMMENT_SCAN = re.compile(rf'(?:[^"/]+(?![^"/])|{STRING}|/(?![/*]))*({LINE_COMM
 _ESCAPE = re.compile(r"\\(u\{([0-9a-fA-F]{1,6})\}|.)", re.DOTALL)
 _SIMPLE_ESCAPES = {'"': '"', "\\": "\\", "n": "\n", "r": "\r", "t": "\t"}
 _DIRECTIONS: dict[str, PortDirection] = {"in": "input", "out": "output", "inout": "inout"}
+_ROS_ROLES: dict[str, RosRole] = {"in": "input", "out": "output", "feedback": "feedback"}
+_ROS_SETTINGS_FIELDS = ("path", "distro")
 
 #: The files being read, of every syntax (outermost first): an include that returns to one is a cycle.
 _LOADING = LOADING
@@ -218,14 +222,20 @@ class Builder:
         models_item: RawItem | None = None
         cost_item: RawItem | None = None
         weights_item: RawItem | None = None
-        once = {"header": "root", "models": "models", "cost": "cost model", "weights": "weights"}
+        once = {
+            "header": "root",
+            "models": "models",
+            "cost": "cost model",
+            "weights": "weights",
+            "ros_settings": "ros interfaces",
+        }
         firsts: dict[str, RawItem] = {}
         includes: list[Include] = []
         comments_before: dict[int, tuple[str, ...]] = {}
         previous_end = 0
         for item in items:
             kind, start, end = str(item[0]), int(item[1]), int(item[2])  # type: ignore[call-overload]
-            if kind in ("header", "include", "tree", "task", "models"):
+            if kind in ("header", "include", "tree", "task", "models", "ros_leaf"):
                 comments_before[id(item)] = self.gap(previous_end, start)
             previous_end = end
             if kind in once:
@@ -257,8 +267,13 @@ class Builder:
         self.tree_counter = implicit_tree_count(includes)
         trees: list[TreeDef] = []
         tasks: list[Task] = []
+        ros_leaves: list[RosLeaf] = []
         for item in items:
-            if item[0] == "tree":
+            if item[0] == "ros_leaf":
+                leaf = self.ros_leaf(item, comments_before[id(item)])
+                if leaf is not None:
+                    ros_leaves.append(leaf)
+            elif item[0] == "tree":
                 trees.append(self.tree(item, comments_before[id(item)]))
             elif item[0] == "task":
                 task = self.task(item, comments_before[id(item)])
@@ -294,6 +309,8 @@ class Builder:
             tasks=tuple(tasks),
             cost_model=self.cost_model(cost_item) if cost_item is not None else None,
             schedule=self.schedule(weights_item) if weights_item is not None else None,
+            ros_leaves=tuple(ros_leaves),
+            ros_settings=self.ros_settings(firsts["ros_settings"]) if "ros_settings" in firsts else None,
         )
 
     def include(self, item: RawItem, comments: tuple[str, ...]) -> Include:
@@ -686,6 +703,106 @@ class Builder:
         if default is None:
             default = WeightRule(None, Weights(), "default", span)
         return WeightSchedule(tuple(rules), default, span)
+
+    # -- ROS leaves ----------------------------------------------------------------------
+    def ros_settings(self, item: RawItem) -> RosSettings | None:
+        _, start, _, word, raw_fields = item
+        assert isinstance(start, int) and isinstance(word, tuple) and isinstance(raw_fields, tuple)
+        if word[0] != "interfaces":
+            msg = f"'ros {word[0]} {{' is not a ROS block: write 'ros interfaces {{ … }}' or 'ros KIND ID \"name\" type {{ … }}'"
+            self.report("CBT007", msg, word[1], word[2])
+            return None
+        found = self.fields(raw_fields, "ros interfaces", _ROS_SETTINGS_FIELDS)
+        paths: tuple[str, ...] = ()
+        distro: str | None = None
+        for name, _, value in found:
+            if name == "path":
+                if value[0] in ("name", "str"):
+                    text = self.text_value(value, "path")
+                    paths = (text,) if text else ()
+                else:
+                    paths = self.texts(value, "path") or ()
+            else:
+                distro = self.text_value(value, "distro")
+        spans = {n: sp for n, sp, _ in found}
+        ordered = tuple((n, spans[n]) for n in _ROS_SETTINGS_FIELDS if n in spans)
+        return RosSettings(paths, distro, self.span(start, start + len("ros")), ordered)
+
+    def ros_leaf(self, item: RawItem, comments: tuple[str, ...]) -> RosLeaf | None:
+        _, start, _, kind_tok, ident, name_tok, type_tok, body = item
+        assert isinstance(start, int) and isinstance(kind_tok, tuple) and isinstance(ident, tuple)
+        assert isinstance(name_tok, tuple) and isinstance(type_tok, tuple) and isinstance(body, tuple)
+        kind = str(kind_tok[0])
+        raw_body = cast(RawRosBody, body)
+        spans: list[tuple[str, SourceSpan]] = [
+            ("id", self.tok_span(ident)),
+            ("ros_name", self.tok_span(name_tok)),
+            ("type", self.tok_span(type_tok)),
+        ]
+        option_spans: list[tuple[str, SourceSpan]] = []
+        options: list[tuple[str, str]] = []
+        description = ""
+        ports: list[RosPortMap] = []
+        seen: set[str] = set()
+        previous = raw_body[0] + 1
+        for entry in raw_body[1]:
+            if entry[0] == "port":
+                port = self.ros_port(entry, self.gap(previous, cast(RawTok, entry[1])[1]))
+                previous = cast(int, entry[5])
+                if port is not None:
+                    ports.append(port)
+                continue
+            name_raw, field_start, value = cast(tuple[str, int, RawValue], entry[1])
+            previous = value[3]
+            name = name_raw[:-1].rstrip(" \t")
+            if name in seen:
+                msg = f"'{name}' is written twice in ros {kind} {ident[0]}; keep one"
+                self.report("CBT006", msg, field_start, field_start + len(name))
+                continue
+            seen.add(name)
+            if value[0] == "num":
+                text: str | None = str(value[1])
+            else:
+                text = self.text_value(value, f"'{name}'")
+            if text is None:
+                continue
+            if name == "description":
+                description = text
+                spans.append(("description", self.span(field_start, value[3])))
+            else:
+                options.append((name, text))
+                option_spans.append((name, self.span(field_start, value[3])))
+        return RosLeaf(
+            id=self.ident(cast(RawTok, ident)),
+            kind=kind,  # type: ignore[arg-type]  # the validator reports a kind that is not one
+            ros_name=self.ident(cast(RawTok, name_tok)),
+            type=self.ident(cast(RawTok, type_tok)),
+            ports=tuple(ports),
+            options=tuple(options),
+            description=description,
+            span=self.span(start, cast(int, ident[2])),
+            field_spans=tuple(spans + option_spans),
+            comments_before=comments,
+        )
+
+    def ros_port(self, entry: tuple[object, ...], comments: tuple[str, ...]) -> RosPortMap:
+        _, role_tok, port_tok, field_tok, default_tok, end = entry
+        role, port, field = cast(RawTok, role_tok), cast(RawTok, port_tok), cast(RawTok, field_tok)
+        spans = [("port", self.tok_span(port)), ("field", self.tok_span(field))]
+        default: str | None = None
+        if default_tok is not None:
+            d = cast(RawTok, default_tok)
+            default = self.ident(d)
+            spans.append(("default", self.tok_span(d)))
+        return RosPortMap(
+            port=self.ident(port),
+            field=self.ident(field),
+            role=_ROS_ROLES[role[0]],
+            default=default,
+            span=self.span(role[1], cast(int, end)),
+            field_spans=tuple(spans),
+            comments_before=comments,
+        )
 
 
 def build_document(

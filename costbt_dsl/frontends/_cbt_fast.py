@@ -22,6 +22,7 @@ from costbt_dsl.frontends._cbt_raw import (
     NODE_ID,
     NUMBER,
     QATTR,
+    ROS_TYPE,
     STRING,
     TYPE,
     WS,
@@ -34,6 +35,8 @@ from costbt_dsl.frontends._cbt_raw import (
     RawModel,
     RawNode,
     RawPort,
+    RawRosBody,
+    RawRosItem,
     RawTok,
     RawValue,
 )
@@ -51,7 +54,7 @@ _NODE_START = re.compile(
 _ATTR_PAIR = re.compile(rf"{_SKIP}((?:{ATTR}|{QATTR})){_SKIP}({STRING})")
 _LBRACE = re.compile(rf"{_SKIP}\{{")
 _RBRACE = re.compile(rf"{_SKIP}\}}")
-_TOP = re.compile(rf"{_SKIP}(root|include|tree|models|task|cost|weights){KEYWORD_END}")
+_TOP = re.compile(rf"{_SKIP}(root|include|tree|models|task|cost|weights|ros){KEYWORD_END}")
 _IDENT = re.compile(rf"{_SKIP}(?:({NAME})|({STRING}))")
 _STRING = re.compile(rf"{_SKIP}({STRING})")
 _KIND = re.compile(rf"{_SKIP}((?:action|condition|control|decorator|subtree){KEYWORD_END})")
@@ -64,6 +67,11 @@ _RULE_KIND = re.compile(rf"{_SKIP}((?:rule|default){KEYWORD_END})")
 _FIELD = re.compile(rf"{_SKIP}({FIELD})")
 _VALUE = re.compile(rf"{_SKIP}(?:({NUMBER})|({NAME})|({STRING}))")
 _END = re.compile(rf"{_SKIP}\Z")
+_NAME_TOK = re.compile(rf"{_SKIP}({NAME})")
+_ROS_TYPE = re.compile(rf"{_SKIP}(?:({ROS_TYPE})|({STRING}))")
+_ROS_ROLE = re.compile(rf"{_SKIP}((?:feedback|in|out){KEYWORD_END})")
+_ROS_FIELD = re.compile(rf"{_SKIP}(?:({NAME})|({STRING}))")
+_ROS_DEFAULT = re.compile(rf"{_SKIP}(default{KEYWORD_END})")
 
 
 class _Reader:
@@ -133,6 +141,8 @@ class _Reader:
                 self.need(_MODEL_KW)
                 fields = self.fields()
                 items.append(("cost", start, fields[2] + 1, fields))
+            elif kw == "ros":
+                items.append(self.ros(start))
             else:
                 lb = self.need(_LBRACE).end() - 1
                 rules: list[tuple[RawTok, RawFields]] = []
@@ -141,6 +151,51 @@ class _Reader:
                 rb = self.need(_RBRACE).end() - 1
                 items.append(("weights", start, rb + 1, (lb, rules, rb)))
         return items
+
+    # -- ROS leaves ----------------------------------------------------------------------
+    def ros(self, start: int) -> RawItem:
+        """A ``ros`` item after its keyword: the interface settings or a declared leaf."""
+        w = self.need(_NAME_TOK)
+        word: RawTok = (w.group(1), w.start(1), w.end(1))
+        if _LBRACE.match(self.text, self.pos) is not None:
+            fields = self.fields()
+            return ("ros_settings", start, fields[2] + 1, word, fields)
+        ident = self.ident()
+        if ident is None:
+            raise Fallback
+        n = self.need(_STRING)
+        name: RawTok = (n.group(1), n.start(1), n.end(1))
+        t = self.need(_ROS_TYPE)
+        g = 1 if t.group(1) is not None else 2
+        type_: RawTok = (t.group(g), t.start(g), t.end(g))
+        lb = self.need(_LBRACE).end() - 1
+        items: list[RawRosItem] = []
+        while True:
+            if (f := self.want(_FIELD)) is not None:  # first, as the grammar's FIELD.2 wins over ROS_ROLE
+                items.append(("field", (f.group(1), f.start(1), self.value())))
+            elif (r := self.want(_ROS_ROLE)) is not None:
+                items.append(self.ros_port((r.group(1), r.start(1), r.end(1))))
+            else:
+                break
+        rb = self.need(_RBRACE).end() - 1
+        body: RawRosBody = (lb, items, rb)
+        return ("ros_leaf", start, rb + 1, word, ident, name, type_, body)
+
+    def ros_port(self, role: RawTok) -> RawRosItem:
+        port = self.ident()
+        if port is None:
+            raise Fallback
+        self.need(_PUNCT["="])
+        f = self.need(_ROS_FIELD)
+        g = 1 if f.group(1) is not None else 2
+        field: RawTok = (f.group(g), f.start(g), f.end(g))
+        default: RawTok | None = None
+        end = field[2]
+        if self.want(_ROS_DEFAULT) is not None:
+            d = self.need(_STRING)
+            default = (d.group(1), d.start(1), d.end(1))
+            end = default[2]
+        return ("port", role, port, field, default, end)
 
     # -- nodes ---------------------------------------------------------------------------
     def nodes(self) -> tuple[list[RawNode], int]:

@@ -22,6 +22,8 @@ from costbt_dsl.frontends._cbt_raw import (
     RawModel,
     RawNode,
     RawPort,
+    RawRosBody,
+    RawRosItem,
     RawTok,
     RawValue,
 )
@@ -186,6 +188,42 @@ class _ToRaw(Transformer[Token, object]):
         kind, fields = c[0], c[1]
         assert isinstance(kind, Token) and isinstance(fields, tuple)
         return (_tok(kind), fields)  # type: ignore[return-value]
+
+    def ros_settings(self, c: list[object]) -> RawItem:
+        kw, word, fields = c[0], c[1], c[-1]
+        assert isinstance(kw, Token) and isinstance(word, Token) and isinstance(fields, tuple)
+        return ("ros_settings", kw.start_pos, fields[2] + 1, _tok(word), fields)
+
+    def ros_leaf(self, c: list[object]) -> RawItem:
+        kw, kind, ident, name, type_, body = c
+        assert isinstance(kw, Token) and isinstance(body, tuple)
+        assert isinstance(kind, Token) and isinstance(ident, Token) and isinstance(name, Token)
+        assert isinstance(type_, Token)
+        return ("ros_leaf", kw.start_pos, body[2] + 1, _tok(kind), _tok(ident), _tok(name), _tok(type_), body)
+
+    def ros_body(self, c: list[object]) -> RawRosBody:
+        lb, rb = c[0], c[-1]
+        assert isinstance(lb, Token) and isinstance(rb, Token)
+        items: list[RawRosItem] = []
+        for x in c[1:-1]:
+            assert isinstance(x, tuple)
+            items.append(x if x[0] == "port" else ("field", x))
+        return (lb.start_pos or 0, items, rb.start_pos or 0)
+
+    def ros_port(self, c: list[object]) -> RawRosItem:
+        role, ident, field = c[0], c[1], c[2]
+        assert isinstance(role, Token) and isinstance(ident, Token) and isinstance(field, Token)
+        default: RawTok | None = None
+        end = field.end_pos or 0
+        if len(c) > 3:
+            d = c[3]
+            assert isinstance(d, tuple)
+            default = d[1]
+            end = d[1][2]
+        return ("port", _tok(role), _tok(ident), _tok(field), default, end)
+
+    def ros_default(self, c: list[Token]) -> tuple[str, RawTok]:
+        return ("default", _tok(c[1]))
 
     def fields(self, c: list[object]) -> RawFields:
         lb, rb = c[0], c[-1]

@@ -23,6 +23,8 @@ __all__ = [
     "RawModel",
     "RawNode",
     "RawPort",
+    "RawRosBody",
+    "RawRosItem",
     "RawTok",
     "RawValue",
 ]
@@ -47,6 +49,11 @@ RawFields = tuple[int, list[RawField], int]
 RawPort = tuple[object, ...]
 #: ``(kind, ID, editable token or None, attributes, (offset of '{', items, offset of '}') or None, end)``.
 RawModel = tuple[RawTok, RawTok, RawTok | None, list[RawAttr], tuple[int, list[RawPort], int] | None, int]
+#: In a ``ros`` leaf's body: ``("port", role, port name, field, default or None, end)`` or
+#: ``("field", RawField)`` (an option or the description).
+RawRosItem = tuple[object, ...]
+#: ``(offset of '{', items, offset of '}')``.
+RawRosBody = tuple[int, list[RawRosItem], int]
 #: A top-level item: ``(kind, keyword offset, end offset, parts...)``; see the parsers.
 RawItem = tuple[object, ...]
 
@@ -61,6 +68,7 @@ ATTR = r"[^\W\d:][\w.:\-]*[ \t]*="
 QATTR = r'"(?:[^"\\\n]|\\.)*"[ \t]*='
 FIELD = r"[^\W\d][\w]*[ \t]*="
 STRING = r'"(?:[^"\\\n]|\\.)*"'
+ROS_TYPE = r"[^\W\d]\w*(?:\/\w+)+"
 NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 KEYWORD_END = r"(?![\w.:\-])"
 

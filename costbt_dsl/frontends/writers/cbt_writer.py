@@ -24,7 +24,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
-from costbt_dsl.frontends._cbt_raw import ATTR, NAME, NODE_ID, TYPE
+from costbt_dsl.frontends._cbt_raw import ATTR, NAME, NODE_ID, NUMBER, ROS_TYPE, TYPE
 from costbt_dsl.frontends.writers.xml_writer import (
     cost_model_fields,
     format_number,
@@ -33,6 +33,7 @@ from costbt_dsl.frontends.writers.xml_writer import (
     written_default,
 )
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Document, Include, Node, NodeModel, PortModel, TreeDef
+from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, WeightSchedule
 
 __all__ = ["write_cbt"]
@@ -44,6 +45,9 @@ _ATTR_NAME = re.compile(ATTR.removesuffix(r"[ \t]*=") + r"\Z")
 _TYPE = re.compile(rf"{TYPE}\Z")
 _CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
 _DIRECTIONS = {"input": "in", "output": "out", "inout": "inout"}
+_ROS_ROLES = {"input": "in", "output": "out", "feedback": "feedback"}
+_ROS_TYPE = re.compile(rf"{ROS_TYPE}\Z")
+_NUMBER = re.compile(rf"{NUMBER}\Z")
 
 
 def quote(value: str) -> str:
@@ -121,6 +125,12 @@ class _Writer:
         if doc.schedule is not None:
             self.blank()
             self.schedule(doc.schedule)
+        if doc.ros_settings is not None:
+            self.blank()
+            self.ros_settings(doc.ros_settings)
+        for leaf in doc.ros_leaves:
+            self.blank()
+            self.ros_leaf(leaf)
         if doc.comments_end:
             self.blank()
             self.comments(0, doc.comments_end)
@@ -238,6 +248,46 @@ class _Writer:
         if default is not None:
             self.emit(1, f"default {_rule(default)}")
         self.emit(0, "}")
+
+    # -- ROS leaves ----------------------------------------------------------------------
+    def ros_settings(self, settings: RosSettings) -> None:
+        parts: list[str] = []
+        if settings.interfaces or any(n == "path" for n, _ in settings.field_spans):
+            parts.append("path = [" + ", ".join(quote(p) for p in settings.interfaces) + "]")
+        if settings.distro is not None:
+            parts.append(f"distro = {_name(settings.distro)}")
+        self.emit(0, "ros interfaces { " + "  ".join(parts) + " }" if parts else "ros interfaces {}")
+
+    def ros_leaf(self, leaf: RosLeaf) -> None:
+        self.comments(0, leaf.comments_before)
+        type_text = leaf.type if _ROS_TYPE.match(leaf.type) else quote(leaf.type)
+        head = f"ros {_name(leaf.kind)} {_name(leaf.id)} {quote(leaf.ros_name)} {type_text} {{"
+        lines: list[str] = []
+        if leaf.description or any(n == "description" for n, _ in leaf.field_spans):
+            lines.append(f"description = {quote(leaf.description)}")
+        lines.extend(f"{name} = {_option_text(value)}" for name, value in leaf.options)
+        if not lines and not leaf.ports:
+            self.emit(0, head + "}")
+            return
+        self.emit(0, head)
+        for line in lines:
+            self.emit(1, line)
+        for port in leaf.ports:
+            self.comments(1, port.comments_before)
+            self.emit(1, _ros_port(port))
+        self.emit(0, "}")
+
+
+def _option_text(value: str) -> str:
+    """An option's raw text: bare when it is a number or a name as written, else quoted."""
+    return value if _NUMBER.match(value) or _NAME.match(value) else quote(value)
+
+
+def _ros_port(port: RosPortMap) -> str:
+    text = f"{_ROS_ROLES[port.role]} {_name(port.port)} = {_name(port.field)}"
+    if port.default is not None:
+        text += f" default {quote(port.default)}"
+    return text
 
 
 def _port(p: PortModel) -> str:
