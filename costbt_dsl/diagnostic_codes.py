@@ -1,7 +1,8 @@
 """Every diagnostic code costbt's front ends and validators emit, with a one-line summary.
 
 Families: ``SRC`` reading a source file, ``XML`` the BT.CPP XML front end, ``BT`` tree structure,
-``PORT`` ports and blackboard references, ``SUB`` SubTrees, ``SCR`` scripts, ``INT`` internal errors.
+``PORT`` ports and blackboard references, ``SUB`` SubTrees, ``SCR`` scripts, ``ROS`` declared ROS leaves
+(``docs/ros2-leaves.md``), ``INT`` internal errors.
 A test checks that each code here is emitted by at least one test case.
 """
 
@@ -85,6 +86,20 @@ CODES: dict[str, str] = {
     # --- the DSL's CBT0xx codes in costbt_dsl.frontends.cbt_frontend.CODES)
     "COST040": "a SequenceCosts/FallbackCosts tasks port names a task the document does not declare",
     "COST041": "a SequenceCosts/FallbackCosts tasks port lists a different number of ids than it has children",
+    # --- declared ROS leaves (costbt_dsl.validate.ros; the checks against the interface types are the
+    # --- ros2 backend's, costbt_backends.ros2.declared)
+    "ROS001": "a declared ROS leaf of an unknown kind (action, service, publisher, subscriber)",
+    "ROS002": "a declared ROS leaf's ID is not a valid node ID",
+    "ROS003": "a ROS leaf ID is declared twice",
+    "ROS004": "a ROS leaf ID that is a built-in or registered node, a tree or a TreeNodesModel entry",
+    "ROS005": "an action, service or topic name that breaks the ROS 2 name rules",
+    "ROS006": "an interface type that is not pkg/action|srv|msg/Name (or pkg/Name) for the leaf's kind",
+    "ROS007": "an option the leaf's kind does not have",
+    "ROS008": "an option or interface setting with a bad value (seconds below 0, an unknown QoS profile or distro)",
+    "ROS009": "a mapped port name that BT.CPP forbids or reserves",
+    "ROS010": "a port mapped twice (or mapped onto the port that names the action, service or topic)",
+    "ROS011": "a port role the leaf's kind does not have (or a default on an output)",
+    "ROS012": "a field path that is not a dotted path of field names",
     # --- internal
     "INT001": "internal error in costbt (please report it)",
 }

@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 from costbt_dsl.diagnostics import Diagnostic, has_errors, sort_key
@@ -49,6 +49,7 @@ def load(
     known_leaves: Collection[str] | None = None,
     warn_unknown: bool | None = None,
     catalogue: Catalogue | None = None,
+    interfaces: Sequence[str] = (),
 ) -> Loaded:
     """Read ``path`` (any supported syntax, includes followed, or a ``.graph.json``) and validate it.
 
@@ -66,6 +67,8 @@ def load(
             ``allow_unknown=True`` when a script names leaves and ``warn_unknown=--allow-unknown``.
         catalogue: the node types to check against (default: the built-ins); a
             :class:`~costbt_dsl.Factory` passes the built-ins plus the types registered in Python.
+        interfaces: extra folders of ROS interface packages for the checks of declared ROS leaves
+            (``--interfaces``).
 
     Returns:
         A :class:`Loaded`; it never raises for a user's mistake.
@@ -80,7 +83,7 @@ def load(
         if document is None:
             ordered = sorted(dict.fromkeys(diagnostics), key=sort_key)
             return Loaded(None, catalogue or Catalogue.builtin(), None, ordered, not has_errors(ordered))
-        return load_checked(document, diagnostics, allow_unknown, known_leaves, warn_unknown, catalogue)
+        return load_checked(document, diagnostics, allow_unknown, known_leaves, warn_unknown, catalogue, interfaces)
 
 
 def load_checked(
@@ -90,12 +93,13 @@ def load_checked(
     known_leaves: Collection[str] | None = None,
     warn_unknown: bool | None = None,
     catalogue: Catalogue | None = None,
+    interfaces: Sequence[str] = (),
 ) -> Loaded:
     """Validate a document read already (``diagnostics``: what reading it reported); see :func:`load`."""
     builtin = catalogue if catalogue is not None else Catalogue.builtin()
     accept_others = allow_unknown and (warn_unknown if warn_unknown is not None else True)
     named = frozenset(known_leaves or ())
-    validation = check_document(document, builtin, accept_others, known_leaves=named)
+    validation = check_document(document, builtin, accept_others, known_leaves=named, interfaces=interfaces)
     diagnostics = diagnostics + validation.diagnostics
     if validation.catalogue is not None:  # the same catalogue as below, already computed
         catalogue = validation.catalogue

@@ -268,15 +268,17 @@ class Factory:
         allow_unknown: bool = False,
         known_leaves: Collection[str] | None = None,
         warn_unknown: bool | None = None,
+        interfaces: Sequence[str] = (),
     ) -> Loaded:
         """Read and validate a document file (XML, YAML, ``.cbt``, or a ``.graph.json``); never raises.
 
         The result's ``diagnostics`` are what ``costbt validate`` prints; ``ok`` is False when one
-        is an error. ``allow_unknown`` is ``--allow-unknown``.
+        is an error. ``allow_unknown`` is ``--allow-unknown``; ``interfaces`` are ``--interfaces``
+        folders (ROS interface packages for the checks of declared ROS leaves).
         """
         from costbt_dsl.loader import load
 
-        return load(os.fspath(source), allow_unknown, known_leaves, warn_unknown, self.catalogue)
+        return load(os.fspath(source), allow_unknown, known_leaves, warn_unknown, self.catalogue, interfaces)
 
     def load_text(self, text: str, syntax: str = "xml", *, path: str = "<text>", allow_unknown: bool = False) -> Loaded:
         """Read and validate a document given as text in ``syntax`` (``xml``, ``yaml`` or ``cbt``); never raises."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -28,6 +29,7 @@ from costbt_dsl.cli.common import (
     usage_error,
     write_text,
 )
+from costbt_dsl.cli.validate import InterfacesOption
 from costbt_dsl.diagnostics import SourceSpan, error
 
 if TYPE_CHECKING:
@@ -51,18 +53,23 @@ EMITS: dict[str, str] = {
 
 
 def load_tree_graph(
-    path: str, allow_unknown: bool = False, nodes: list[str] | None = None, verb: str = "compile"
+    path: str,
+    allow_unknown: bool = False,
+    nodes: list[str] | None = None,
+    verb: str = "compile",
+    interfaces: Sequence[str] = (),
 ) -> tuple[Loaded, nx.DiGraph]:
     """Load and validate ``path`` (node types: the built-ins, installed packages and ``nodes``) and build
     its tree graph; on errors print them and exit 1.
 
     Warnings are printed to stderr and do not stop the command. ``verb`` says what the command
-    does with the tree ("compile", "draw"), for a document that defines none (BLD001).
+    does with the tree ("compile", "draw"), for a document that defines none (BLD001). ``interfaces``
+    are ``--interfaces`` folders for the type checks of declared ROS leaves.
     """
     from costbt_dsl.compile.graph import graph_from_loaded
 
     factory = make_factory(nodes)
-    loaded = factory.load(path, allow_unknown=allow_unknown)
+    loaded = factory.load(path, allow_unknown=allow_unknown, interfaces=interfaces)
     print_diagnostics([*factory.diagnostics, *loaded.diagnostics])
     if not loaded.ok or loaded.document is None or loaded.main_tree is None:
         if loaded.ok:  # nothing to draw: no error was reported, so say why (located, with its code)
@@ -109,6 +116,7 @@ def compile_cmd(
     ] = "graph",
     allow_unknown: AllowUnknownOption = False,
     nodes: NodesOption = None,
+    interfaces: InterfacesOption = None,
 ) -> None:
     """Compile a document into its executable tree graph (NAME.graph.json) and, on request, more.
 
@@ -118,7 +126,8 @@ def compile_cmd(
     palette), xsd → .xsd (the schema of the document's XML, with costbt-xml-1.xsd, the extension
     schema it imports, beside it). The written paths are printed, one per line. An output is a
     regular file only (a FIFO or a device there is refused), and never replaces FILE, a file it
-    includes or a --nodes file.
+    includes or a --nodes file. --interfaces adds folders of ROS interface packages for the type
+    checks of the ROS leaves the document declares (as for `costbt validate`).
 
     Example:
 
@@ -134,7 +143,7 @@ def compile_cmd(
     check_path_option(out, "-o/--output", "a directory name")
     out_dir = Path(out)
     wanted = parse_emit(emit)
-    loaded, graph = load_tree_graph(file, allow_unknown, nodes)
+    loaded, graph = load_tree_graph(file, allow_unknown, nodes, interfaces=tuple(interfaces or ()))
     document = loaded.document
     assert document is not None  # load_tree_graph exits otherwise
     inputs = document_inputs(file, document, *(nodes or ()))

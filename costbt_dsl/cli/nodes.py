@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 
 from costbt_dsl.cli.common import NodesOption, load_backend, make_factory, print_diagnostics
+from costbt_dsl.ir.document import Document
 from costbt_dsl.ir.palette import catalogue_json, palette_xml
 
 
@@ -30,7 +31,26 @@ def _port_text(spec_ports: object) -> str:
     return ", ".join(parts)
 
 
+def _document(path: str) -> Document:
+    """The document at ``path``, read by its front end; on errors print them and exit 1."""
+    from costbt_dsl.diagnostics import has_errors
+    from costbt_dsl.frontends import load_document
+
+    document, diagnostics = load_document(path)
+    print_diagnostics(diagnostics)
+    if document is None or has_errors(diagnostics):
+        raise typer.Exit(1)
+    return document
+
+
 def nodes(
+    file: Annotated[
+        str | None,
+        typer.Argument(
+            help="Also list this document's node types: its TreeNodesModel entries and declared ROS leaves.",
+            metavar="[FILE]",
+        ),
+    ] = None,
     fmt: Annotated[NodesFormat, typer.Option("--format", help="table, xml (TreeNodesModel) or json.")] = (
         NodesFormat.table
     ),
@@ -43,12 +63,15 @@ def nodes(
 
     The implementation column says who implements each type: built-in, python, a node package's
     name, or a backend. Where a package and the backend both implement an ID, the backend's is used
-    and a NODE004 warning names the package's.
+    and a NODE004 warning names the package's. With FILE, the document's own node types are listed
+    too: its <TreeNodesModel> entries (implementation: model) and the ROS leaves it declares
+    (implementation: ros action, ros service, ros publisher, ros subscriber; run by the ros2 backend).
 
     Example:
 
         costbt nodes --format xml > palette.xml   # import into Groot2 as a palette
         costbt nodes --nodes my_nodes.py --backend sim
+        costbt nodes examples/ros2/declared_leaves.cbt
     """
     from costbt_dsl.backend import backend_factory
 
@@ -57,8 +80,18 @@ def nodes(
         factory = backend_factory(load_backend(backend), factory)
     print_diagnostics(factory.diagnostics)
     cat = factory.catalogue
+    declared: dict[str, str] = {}
+    if file is not None:
+        document = _document(file)
+        leaves = document.ros_leaf_list()
+        models = document.model_list()
+        declared.update((m.id, "model") for m in models if m.kind != "subtree" and m.id not in cat)
+        declared.update((leaf.id, f"ros {leaf.kind}") for leaf in leaves if leaf.id not in cat)
+        cat = cat.with_document(models, leaves)
 
     def implementation(node_id: str) -> str:
+        if node_id in declared:
+            return declared[node_id]
         reg = factory.registration(node_id)
         return reg.origin if reg is not None else "built-in"
 

@@ -20,6 +20,18 @@ from costbt_dsl.diagnostics import Diagnostic, SourceSpan, sort_key, warning
 if TYPE_CHECKING:
     from costbt_dsl.loader import Loaded
 
+#: ``--interfaces DIR`` (repeatable): folders of ROS interface packages (or one package) for the checks
+#: of the ROS leaves a document declares, besides the document's own ``ros interfaces`` folders.
+InterfacesOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--interfaces",
+        help="A folder of ROS interface packages (or one package: msg/, srv/, action/) for the type checks "
+        "of declared ROS leaves; repeatable.",
+        metavar="DIR",
+    ),
+]
+
 
 def validate(
     files: Annotated[list[str], typer.Argument(help="Documents to check (.xml).", metavar="FILE...")],
@@ -28,21 +40,25 @@ def validate(
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full (with source and caret) or json.")] = (
         OutputFormat.text
     ),
+    interfaces: InterfacesOption = None,
 ) -> None:
     """Validate behavior-tree documents; print one line per problem as PATH:LINE:COL: error[CODE]: message.
 
     A valid document that defines no tree (node models only: a Groot2 palette) is ok with a BLD001
-    warning: run, compile and diagram need a tree.
+    warning: run, compile and diagram need a tree. The ROS leaves a document declares are checked
+    against their interface types when the ros2 backend is installed; --interfaces adds folders of
+    interface packages to those the document names.
 
     Example:
 
         costbt validate trees/hello.xml --allow-unknown
         costbt validate my_tree.xml --nodes my_nodes.py
+        costbt validate nav.cbt --interfaces ~/ros2_ws/src/my_interfaces
     """
     factory = make_factory(nodes, fmt)
     all_diags = list(factory.diagnostics)
     for path in files:
-        loaded = factory.load(path, allow_unknown=allow_unknown)
+        loaded = factory.load(path, allow_unknown=allow_unknown, interfaces=tuple(interfaces or ()))
         diags = sorted([*loaded.diagnostics, *_no_tree(path, loaded)], key=sort_key)
         all_diags.extend(diags)
         if fmt is not OutputFormat.json:

@@ -51,7 +51,7 @@ from costbt_dsl.ir.document import (
     PortModel,
     TreeDef,
 )
-from costbt_dsl.ir.ros import NAME_KEYS, RosLeaf, RosPortMap, RosRole, RosSettings
+from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosRole, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
 __all__ = ["MAX_DEPTH", "build_document", "decode_comment"]
@@ -709,7 +709,10 @@ class Builder:
         _, start, _, word, raw_fields = item
         assert isinstance(start, int) and isinstance(word, tuple) and isinstance(raw_fields, tuple)
         if word[0] != "interfaces":
-            msg = f"'ros {word[0]} {{' is not a ROS block: write 'ros interfaces {{ … }}' or 'ros KIND ID \"name\" type {{ … }}'"
+            msg = (
+                f"'ros {word[0]} {{' is not a ROS block: "
+                "write 'ros interfaces { … }' or 'ros KIND ID \"name\" type { … }'"
+            )
             self.report("CBT007", msg, word[1], word[2])
             return None
         found = self.fields(raw_fields, "ros interfaces", _ROS_SETTINGS_FIELDS)

@@ -276,7 +276,6 @@ class _Reader:
             default = WeightRule(None, Weights(), "default", self.span_of(el))
         return WeightSchedule(tuple(rules), default, self.span_of(el))
 
-
     # -- ROS leaves ----------------------------------------------------------------------
     def ros_settings(self, el: etree._Element) -> RosSettings:
         a = self.attrs(el, _SETTINGS_ATTRS, "<costbt:RosInterfaces>")
@@ -376,7 +375,9 @@ class _Reader:
                 continue
             cq = etree.QName(child)
             if cq.namespace != COSTBT_NS:
-                msg = f"<{cq.localname}> cannot appear in <costbt:RosNodes> (use Action, Service, Publisher, Subscriber)"
+                msg = (
+                    f"<{cq.localname}> cannot appear in <costbt:RosNodes> (use Action, Service, Publisher, Subscriber)"
+                )
                 self.report(error("TASK002", msg, self.span_of(child)))
                 continue
             leaf = self.ros_leaf(child, tuple(pending))

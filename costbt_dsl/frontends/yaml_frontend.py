@@ -726,8 +726,8 @@ class _Reader:
             name_key = next((n for n in _ROS_NAME_KEYS if n in pairs), "action_name")
         fixed = {"comments", "ID", "kind", name_key, "type", "description", "ports"}
         missing = [k for k in ("ID", "kind", name_key, "type") if k not in pairs]
-        for k in missing:
-            self.report("YAML004", f"a ROS leaf needs '{k}'", node)
+        for key in missing:
+            self.report("YAML004", f"a ROS leaf needs '{key}'", node)
         if missing or kind is None:
             return None
         texts: dict[str, str] = {}

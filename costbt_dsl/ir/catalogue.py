@@ -12,6 +12,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 
 from costbt_dsl.ir.document import Kind, NodeModel, PortDirection
+from costbt_dsl.ir.ros import NAME_KEYS, RosLeaf
 
 #: Canonical port value types. ``any`` is never converted or checked.
 PortType = str
@@ -436,6 +437,45 @@ def spec_from_model(model: NodeModel) -> NodeSpec:
     return NodeSpec(model.id, model.kind, ports, lo, hi, origin="custom", metadata=model.metadata)
 
 
+_ROS_NAME_WHAT = {"action": "action", "service": "service", "publisher": "topic", "subscriber": "topic"}
+_ROS_FIELD_PLACE = {
+    ("action", "input"): "goal",
+    ("action", "output"): "result",
+    ("action", "feedback"): "feedback",
+    ("service", "input"): "request",
+    ("service", "output"): "response",
+    ("publisher", "input"): "message",
+    ("subscriber", "output"): "message",
+}
+
+
+def spec_from_ros_leaf(leaf: RosLeaf) -> NodeSpec:
+    """The NodeSpec of a ROS leaf declared in a document (:mod:`costbt_dsl.ir.ros`).
+
+    A subscriber is a condition, the other kinds are actions. Its ports: each mapping's port (an
+    input for ``input``, an output for ``output`` and ``feedback``; an input with a default is
+    optional), then the port naming the action, service or topic, whose default is the declared
+    name. Types are ``any``: the interface type's field types are checked with the interface
+    files (``costbt_backends.ros2.declared.check_types``). The origin is ``custom``, as for a
+    ``<TreeNodesModel>`` entry, so a dry-run scripts it like any leaf.
+    """
+    ports: list[PortSpec] = []
+    for m in leaf.ports:
+        place = _ROS_FIELD_PLACE.get((leaf.kind, m.role), "message")
+        if m.role == "input":
+            ports.append(PortSpec(m.port, "input", "any", m.default, f"sets the {place} field {m.field}"))
+        else:
+            ports.append(PortSpec(m.port, "output", "any", None, f"the {place} field {m.field}"))
+    name_key = NAME_KEYS.get(leaf.kind, "topic_name")
+    what = _ROS_NAME_WHAT.get(leaf.kind, "topic")
+    ports.append(PortSpec(name_key, "input", "string", leaf.ros_name, f"the {what} name", "std::string"))
+    kind: Kind = "condition" if leaf.kind == "subscriber" else "action"
+    doc = f"ROS {leaf.kind} {leaf.type} on '{leaf.ros_name}'"
+    if leaf.description:
+        doc += f": {leaf.description}"
+    return NodeSpec(leaf.id, kind, tuple(ports), 0, 0, doc, origin="custom")
+
+
 class Catalogue(Mapping[str, NodeSpec]):
     """An immutable mapping node ID → NodeSpec."""
 
@@ -467,6 +507,19 @@ class Catalogue(Mapping[str, NodeSpec]):
         """A new catalogue with the custom (non-SubTree) models added; built-ins are never replaced."""
         extra = [spec_from_model(m) for m in models if m.kind != "subtree" and m.id not in self._specs]
         return self.with_specs(extra)
+
+    def with_ros_leaves(self, leaves: Iterable[RosLeaf]) -> Catalogue:
+        """A new catalogue with the declared ROS leaves added; existing types are never replaced."""
+        extra = [spec_from_ros_leaf(leaf) for leaf in leaves if leaf.id not in self._specs]
+        return self.with_specs(extra) if extra else self
+
+    def with_document(self, models: Iterable[NodeModel], leaves: Iterable[RosLeaf]) -> Catalogue:
+        """A new catalogue with a document's declared ROS leaves and then its node models added.
+
+        A declared leaf wins over a ``<TreeNodesModel>`` entry of the same ID (the validator reports
+        the clash); neither replaces a type the catalogue has.
+        """
+        return self.with_ros_leaves(leaves).with_models(models)
 
     def permissive_leaf(self, node_id: str, port_names: Iterable[str]) -> NodeSpec:
         """The spec ``--allow-unknown`` gives an unknown ID: an action whose ports are the attributes it carries."""

@@ -69,7 +69,9 @@ NUMBER_OPTIONS: frozenset[str] = frozenset(
 )
 
 
-def _span_of(field_spans: tuple[tuple[str, SourceSpan], ...], name: str, fallback: SourceSpan | None) -> SourceSpan | None:
+def _span_of(
+    field_spans: tuple[tuple[str, SourceSpan], ...], name: str, fallback: SourceSpan | None
+) -> SourceSpan | None:
     for n, s in field_spans:
         if n == name:
             return s

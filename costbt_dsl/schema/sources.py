@@ -52,7 +52,7 @@ def document_catalogue(document: Document | None, base: Catalogue | None = None)
     catalogue = base if base is not None else Catalogue.builtin()
     if document is None:
         return catalogue
-    return catalogue.with_models(document.model_list())
+    return catalogue.with_document(document.model_list(), document.ros_leaf_list())
 
 
 def subtree_specs(document: Document | None) -> list[NodeSpec]:

@@ -7,14 +7,15 @@
 ['BT101']
 
 Each module returns a list of diagnostics and looks at one concern: :mod:`.structure` (node types,
-child counts), :mod:`.trees` (tree IDs, main tree), :mod:`.ports`, :mod:`.subtrees`, :mod:`.scripts`.
+child counts), :mod:`.trees` (tree IDs, main tree), :mod:`.ports`, :mod:`.subtrees`, :mod:`.scripts`,
+:mod:`.ros` (declared ROS leaves; with the ros2 backend installed, also against the interface types).
 :func:`validate` runs them all; an unexpected exception inside one becomes an INT001 diagnostic, so
 validation never raises.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
 
 from costbt_dsl.diagnostics import Diagnostic, error, sort_key
@@ -24,6 +25,7 @@ from costbt_dsl.ir.document import Document
 from costbt_dsl.validate._context import Context, make_context
 from costbt_dsl.validate.costs import check_costs
 from costbt_dsl.validate.ports import check_ports
+from costbt_dsl.validate.ros import check_ros, check_ros_types
 from costbt_dsl.validate.scripts import check_scripts
 from costbt_dsl.validate.structure import check_structure
 from costbt_dsl.validate.subtrees import check_subtrees
@@ -39,6 +41,7 @@ _CHECKS: tuple[Callable[[Context], list[Diagnostic]], ...] = (
     check_subtrees,
     check_scripts,
     check_costs,
+    check_ros,
 )
 
 
@@ -62,7 +65,12 @@ class Validation:
 
 
 def validate(
-    doc: Document, catalogue: Catalogue, allow_unknown: bool = False, *, known_leaves: Collection[str] = ()
+    doc: Document,
+    catalogue: Catalogue,
+    allow_unknown: bool = False,
+    *,
+    known_leaves: Collection[str] = (),
+    interfaces: Sequence[str] = (),
 ) -> list[Diagnostic]:
     """Check ``doc`` (and its includes) against ``catalogue``.
 
@@ -73,23 +81,34 @@ def validate(
         allow_unknown: accept node IDs without a model as permissive nodes (one warning per ID).
         known_leaves: IDs or instance names of leaves that need no model (a dry-run script's leaves):
             their unknown IDs are accepted without a diagnostic, whatever ``allow_unknown`` says.
+        interfaces: folders of ROS interface packages, besides the document's own settings, for the
+            checks of declared ROS leaves against their types (``--interfaces``).
 
     Returns:
         Every diagnostic, sorted by place, including those of :func:`resolve_main_tree`.
     """
-    return check_document(doc, catalogue, allow_unknown, known_leaves=known_leaves).diagnostics
+    return check_document(doc, catalogue, allow_unknown, known_leaves=known_leaves, interfaces=interfaces).diagnostics
 
 
 def check_document(
-    doc: Document, catalogue: Catalogue, allow_unknown: bool = False, *, known_leaves: Collection[str] = ()
+    doc: Document,
+    catalogue: Catalogue,
+    allow_unknown: bool = False,
+    *,
+    known_leaves: Collection[str] = (),
+    interfaces: Sequence[str] = (),
 ) -> Validation:
     """:func:`validate`, also returning the catalogue the checks used (see :class:`Validation`)."""
     with paused_gc():
-        return _check_document(doc, catalogue, allow_unknown, known_leaves)
+        return _check_document(doc, catalogue, allow_unknown, known_leaves, interfaces)
 
 
 def _check_document(
-    doc: Document, catalogue: Catalogue, allow_unknown: bool, known_leaves: Collection[str]
+    doc: Document,
+    catalogue: Catalogue,
+    allow_unknown: bool,
+    known_leaves: Collection[str],
+    interfaces: Sequence[str] = (),
 ) -> Validation:
     try:
         ctx = make_context(doc, catalogue, allow_unknown, known_leaves)
@@ -101,6 +120,10 @@ def _check_document(
             out.extend(check(ctx))
         except Exception as exc:  # noqa: BLE001 - validation must never raise
             out.append(_internal(doc, check.__name__, exc))
+    try:
+        out.extend(check_ros_types(doc, interfaces))
+    except Exception as exc:  # noqa: BLE001 - validation must never raise
+        out.append(_internal(doc, "check_ros_types", exc))
     try:
         out.extend(resolve_main_tree(doc)[1])
     except Exception as exc:  # noqa: BLE001 - validation must never raise

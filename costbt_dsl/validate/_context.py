@@ -62,6 +62,8 @@ class Context:
             load order.
         specs: ``catalogue`` as a plain dict (the checks look every node's ID up in it).
         known_specs: ``known`` as a plain dict.
+        given: the catalogue validation was asked to check against (built-ins, registered types),
+            before the document's own models and declared ROS leaves.
     """
 
     document: Document
@@ -76,6 +78,7 @@ class Context:
     walks: tuple[TreeWalk, ...]
     specs: dict[str, NodeSpec]
     known_specs: dict[str, NodeSpec]
+    given: Catalogue | None = None
 
     def all_trees(self) -> Iterator[TreeDef]:
         """Every tree definition of every document (duplicates included), in load order."""
@@ -108,11 +111,15 @@ def walk(root: Node) -> Iterator[tuple[Node, Node | None, int]]:
 def make_context(
     document: Document, catalogue: Catalogue, allow_unknown: bool, known_leaves: Collection[str] = ()
 ) -> Context:
-    """Compute the :class:`Context` of validating ``document`` against ``catalogue``."""
+    """Compute the :class:`Context` of validating ``document`` against ``catalogue``.
+
+    The document's declared ROS leaves and its node models are added to ``catalogue``
+    (:meth:`~costbt_dsl.ir.catalogue.Catalogue.with_document`).
+    """
     documents = tuple(document.all_documents())
     walks = tuple(tree_walk(tree) for doc in documents for tree in doc.trees)
     models = document.model_list()
-    known = catalogue.with_models(models)
+    known = catalogue.with_document(models, document.ros_leaf_list())
     known_specs = dict(known.items())
     trees = document.tree_map()
     uses = unknown_uses((n for w in walks for n in w.nodes), trees, known_specs)
@@ -138,6 +145,7 @@ def make_context(
         walks=walks,
         specs=dict(full.items()),
         known_specs=known_specs,
+        given=catalogue,
     )
 
 
