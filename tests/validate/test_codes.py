@@ -83,6 +83,22 @@ BILLION_LAUGHS = """<?xml version="1.0"?>
 """
 
 
+def ros_document(leaves: str) -> str:
+    """A document whose line 4 starts ``leaves`` inside ``<costbt:RosNodes>`` (an unclosed leaf is closed)."""
+    body = leaves
+    if "><costbt:" in leaves:  # the leaf has a port element: close the leaf
+        tag = leaves.split()[0][1:]
+        body = f"{leaves}</{tag}>"
+    return (
+        '<root BTCPP_format="4" xmlns:costbt="https://costbt.dev/xml/1">\n'
+        '<BehaviorTree ID="T"><AlwaysSuccess/></BehaviorTree>\n'
+        "<costbt:RosNodes>\n"
+        f"{body}\n"
+        "</costbt:RosNodes>\n"
+        "</root>\n"
+    )
+
+
 @dataclass
 class Case:
     """One input and the (code, line, column[, file]) diagnostics it must produce."""
@@ -554,6 +570,48 @@ CASES: list[Case] = [
             "</root>\n"
         },
         [("COST040", 3, 18)],
+    ),
+    # ------------------------------------------------------------------ declared ROS leaves
+    *[
+        Case(f"ros-{code.lower()}", {"main.xml": ros_document(leaf)}, [(code, 4, column)])
+        for code, leaf, column in [
+            ("ROS001", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
+            ("ROS002", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
+            ("ROS004", '<costbt:Action ID="Sequence" action_name="a" type="p/action/A"/>', 16),
+            ("ROS005", '<costbt:Action ID="N" action_name="a//b" type="p/action/A"/>', 23),
+            ("ROS006", '<costbt:Action ID="N" action_name="a" type="p/srv/A"/>', 39),
+            ("ROS007", '<costbt:Action ID="N" action_name="a" type="p/action/A" timeout="1"/>', 57),
+            ("ROS008", '<costbt:Action ID="N" action_name="a" type="p/action/A" result_timeout="-1"/>', 57),
+            (
+                "ROS009",
+                '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="a b" field="x"/>',
+                71,
+            ),
+            (
+                "ROS010",
+                '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="action_name" field="x"/>',
+                71,
+            ),
+            (
+                "ROS011",
+                '<costbt:Service ID="N" service_name="a" type="p/srv/A"><costbt:Feedback port="f" field="x"/>',
+                56,
+            ),
+            (
+                "ROS012",
+                '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="p" field="x..y"/>',
+                80,
+            ),
+        ]
+    ],
+    Case(
+        "ros-declared-twice",
+        {
+            "main.xml": ros_document(
+                '<costbt:Action ID="N" action_name="a" type="p/A"/>\n<costbt:Action ID="N" action_name="b" type="p/A"/>'
+            )
+        },
+        [("ROS003", 5, 16)],
     ),
     # ------------------------------------------------------------------ internal
     Case("internal-error", {"main.xml": tree("<AlwaysSuccess/>")}, [("INT001", 1, 1)], setup=_explode),
