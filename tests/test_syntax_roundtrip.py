@@ -2,7 +2,9 @@
 
 Three sources of documents: the trees of ``trees/``, every corpus file that reads without error, and
 random documents (hypothesis) with leading comments, trees, subtrees, explicit and compact nodes,
-ports, scripts, node models, tasks, cost models and weight schedules, in v4 and v3 (no ``BTCPP_format``).
+ports, scripts, node models, tasks, cost models, weight schedules, declared ROS leaves and ROS interface
+settings, in v4 and v3 (no ``BTCPP_format``). The ROS example (``examples/ros2/declared_leaves.*``) is
+checked too: its three files are what the writers write from its XML, and it survives every chain.
 A random document is first written as XML and read back, so that it is a document the XML front end
 makes (the field order of its tasks, say); then it goes through every chain of syntaxes and must come
 back the same.
@@ -25,10 +27,12 @@ from costbt_dsl.frontends.cbt_frontend import read_raw
 from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
 from costbt_dsl.frontends.writers.compare import ir_difference
 from costbt_dsl.ir.document import Attribute, Document, Node, NodeModel, PortModel, TreeDef
+from costbt_dsl.ir.ros import NAME_KEYS, ROS_OPTIONS, RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
 REPO = Path(__file__).resolve().parents[1]
 TREES = sorted(str(p) for p in REPO.glob("trees/**/*.xml") if len(p.suffixes) == 1)
+ROS_EXAMPLE = REPO / "examples" / "ros2" / "declared_leaves.xml"
 
 Reader = Callable[..., tuple[Document | None, list[Diagnostic]]]
 SYNTAXES: dict[str, tuple[Callable[[Document], str], Reader]] = {
@@ -64,6 +68,26 @@ def test_trees_through_every_syntax(path: str) -> None:
     assert doc is not None and not has_errors(diagnostics)
     assert_all_chains(doc, path)
     assert write_xml(through(doc, ("cbt",), path)) == write_xml(doc)  # XML → DSL → XML gives the same XML
+
+
+def test_ros_example_through_every_syntax() -> None:
+    doc, diagnostics = parse_xml_file(str(ROS_EXAMPLE))
+    assert doc is not None and diagnostics == [] and len(doc.ros_leaves) == 4
+    assert_all_chains(doc, str(ROS_EXAMPLE))
+    assert write_xml(through(doc, ("cbt",), str(ROS_EXAMPLE))) == write_xml(doc)
+    assert write_xml(through(doc, ("yaml",), str(ROS_EXAMPLE))) == write_xml(doc)
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".cbt"])
+def test_ros_example_siblings_are_written_from_the_xml(suffix: str) -> None:
+    doc, _ = parse_xml_file(str(ROS_EXAMPLE))
+    assert doc is not None
+    write, read = SYNTAXES[suffix[1:]]
+    sibling = ROS_EXAMPLE.with_suffix(suffix)
+    text = sibling.read_text(encoding="utf-8")
+    assert text == write(doc), f"regenerate {sibling.name} from declared_leaves.xml"
+    again, diagnostics = read(text, path=str(ROS_EXAMPLE), base_dir=str(ROS_EXAMPLE.parent))
+    assert again is not None and diagnostics == [] and ir_difference(doc, again) is None
 
 
 def test_corpus_through_every_syntax() -> None:
@@ -172,6 +196,42 @@ def _schedule(draw: st.DrawFn) -> WeightSchedule:
     return WeightSchedule(rules, default)
 
 
+_OPTION_NAME = st.sampled_from(sorted({o for opts in ROS_OPTIONS.values() for o in opts})) | st.from_regex(
+    r"[a-z][a-z0-9_]{0,6}", fullmatch=True
+).filter(lambda s: not s.startswith("xml") and s not in ("kind", "type", "ports", "comments", "description"))
+
+
+@st.composite
+def _ros_leaf(draw: st.DrawFn) -> RosLeaf:
+    kind = draw(st.sampled_from(sorted(NAME_KEYS)))
+    ports = tuple(
+        RosPortMap(
+            draw(_NAME),
+            draw(_TEXT),
+            draw(st.sampled_from(["input", "output", "feedback"])),
+            draw(st.none() | _TEXT),
+            comments_before=tuple(draw(st.lists(_COMMENT, max_size=1))),
+        )
+        for _ in range(draw(st.integers(0, 3)))
+    )
+    names = draw(st.lists(_OPTION_NAME.filter(lambda n: n != NAME_KEYS[kind]), max_size=3, unique=True))
+    return RosLeaf(
+        id=draw(_ID),
+        kind=kind,  # type: ignore[arg-type]
+        ros_name=draw(_TEXT),
+        type=draw(st.sampled_from(["std_msgs/msg/String", "p/action/A", "a/B"]) | _TEXT),
+        ports=ports,
+        options=tuple((n, draw(_TEXT | st.sampled_from(["5", "0.5", "1e3", "-2", "sensor_data"]))) for n in names),
+        description=draw(st.just("") | _TEXT),
+        comments_before=tuple(draw(st.lists(_COMMENT, max_size=1))),
+    )
+
+
+@st.composite
+def _ros_settings(draw: st.DrawFn) -> RosSettings:
+    return RosSettings(tuple(draw(st.lists(_NAME, max_size=2))), draw(st.none() | st.sampled_from(["humble", "jazzy"])))
+
+
 @st.composite
 def documents(draw: st.DrawFn) -> Document:
     """A random document (before it goes through the XML front end)."""
@@ -198,6 +258,8 @@ def documents(draw: st.DrawFn) -> Document:
         tasks=tuple(draw(st.lists(_task(), max_size=2, unique_by=lambda t: t.id))),
         cost_model=cost_model,
         schedule=draw(st.none() | _schedule()),
+        ros_leaves=tuple(draw(st.lists(_ros_leaf(), max_size=2))),
+        ros_settings=draw(st.none() | _ros_settings()),
     )
 
 
@@ -211,6 +273,8 @@ def test_random_documents_through_every_syntax(generated: Document) -> None:
     assert [t.id for t in doc.trees] == [t.id for t in generated.trees]
     assert doc.comments_before == generated.comments_before  # the XML writer and reader keep them as made
     assert len(doc.tasks) == len(generated.tasks) and (doc.schedule is None) == (generated.schedule is None)
+    assert len(doc.ros_leaves) == len(generated.ros_leaves)
+    assert (doc.ros_settings is None) == (generated.ros_settings is None)
 
 
 def test_the_validator_says_the_same_of_the_dsl(tmp_path: Path) -> None:
