@@ -1,17 +1,21 @@
 """The XSD of costbt's XML extension elements (namespace ``https://costbt.dev/xml/1``), from the IR's rules.
 
 XSD 1.0 takes one schema document per target namespace, so the extension elements (``<costbt:Tasks>``,
-``<costbt:CostModel>``, ``<costbt:WeightSchedule>``, read by :mod:`costbt_dsl.frontends.xml_costbt`)
+``<costbt:CostModel>``, ``<costbt:WeightSchedule>``, ``<costbt:RosInterfaces>``, ``<costbt:RosNodes>``,
+read by :mod:`costbt_dsl.frontends.xml_costbt`)
 have their own schema, which the BT.CPP schema (:mod:`costbt_dsl.schema.xsd`) imports. Values are
 checked as the front end and :mod:`costbt_dsl.cost.check` read them: numbers, ``;``-separated lists,
-flags, the known agents, cost terms, horizontal categories and ergonomics methods.
+flags, the known agents, cost terms, horizontal categories and ergonomics methods; for declared ROS
+leaves, each kind's attributes and options, the interface type's form, QoS profiles, distributions,
+seconds and field paths (the ROS name rules and the rest are :mod:`costbt_dsl.validate.ros`'s).
 """
 
 from __future__ import annotations
 
 from lxml import etree
 
-from costbt_dsl.frontends.xml_costbt import COSTBT_NS
+from costbt_dsl.frontends.xml_costbt import COSTBT_NS, ROS_KIND_TAGS, ROS_ROLE_TAGS
+from costbt_dsl.ir.ros import DISTROS, NAME_KEYS, NUMBER_OPTIONS, QOS_PROFILES, ROS_OPTIONS
 from costbt_dsl.ir.tasks import AGENTS, ERGONOMICS_METHODS, HORIZONTAL_CATEGORIES, TERMS, WEIGHT_NAMES
 
 __all__ = ["COSTBT_XSD_FILE", "XS_NS", "costbt_xsd", "document", "schema_element", "xs"]
@@ -93,6 +97,91 @@ def _simple_types(schema: etree._Element) -> None:
     xs(st, "union", memberTypes="costbt:horizontalCategory costbt:nonNegative")
 
 
+_FIELD_SEGMENT = r"[A-Za-z][A-Za-z0-9_]*(\[[0-9]+\])?"
+_TYPE_FOLDERS = {"action": "action", "service": "srv", "publisher": "msg", "subscriber": "msg"}
+_ROS_ROLES = {
+    "action": ("input", "output", "feedback"),
+    "service": ("input", "output"),
+    "publisher": ("input",),
+    "subscriber": ("output",),
+}
+
+
+def _ros_types(schema: etree._Element) -> None:
+    def restricted(name: str, base: str, doc: str, **facets: str) -> etree._Element:
+        st = xs(schema, "simpleType", name=name)
+        document(st, doc)
+        r = xs(st, "restriction", base=base)
+        for facet, value in facets.items():
+            xs(r, facet, value=value)
+        return r
+
+    restricted("seconds", "xs:double", "seconds, at least 0", minInclusive="0", maxExclusive="INF")
+    path = rf"{_FIELD_SEGMENT}(\.{_FIELD_SEGMENT})*"
+    restricted("fieldPath", "xs:string", "a dotted field path (pose.pose.position.x, poses[0].header)", pattern=path)
+    restricted("rosName", "xs:string", "an action, service or topic name (ROS 2 name rules)", minLength="1")
+    for name, values, doc in (("qos", QOS_PROFILES, "a QoS profile"), ("distro", DISTROS, "a ROS distribution")):
+        r = restricted(name, "xs:token", doc)
+        for v in values:
+            xs(r, "enumeration", value=v)
+    for kind, folder in _TYPE_FOLDERS.items():
+        pattern = f"[a-z][a-z0-9_]*/({folder}/)?[A-Z][A-Za-z0-9]*"
+        restricted(f"{kind}Type", "xs:string", f"an interface type: pkg/{folder}/Name or pkg/Name", pattern=pattern)
+
+
+def _ros_port(schema: etree._Element, role: str) -> None:
+    el = xs(schema, "element", name=ROS_ROLE_TAGS[role])
+    document(
+        el,
+        {
+            "input": "an input port and the goal, request or message field it sets",
+            "output": "an output port and the result, response or received-message field it gets",
+            "feedback": "an output port and the action feedback field it gets",
+        }[role],
+    )
+    ct = xs(el, "complexType")
+    _attribute(ct, "port", "xs:string", "the port name trees use", required=True)
+    _attribute(ct, "field", "costbt:fieldPath", "the field's dotted path", required=True)
+    if role == "input":
+        _attribute(ct, "default", "xs:string", "the value when the tree does not set the port")
+
+
+def _ros_leaf(schema: etree._Element, kind: str) -> None:
+    el = xs(schema, "element", name=ROS_KIND_TAGS[kind])
+    document(el, f"a declared ROS {kind} leaf: a node type with no code")
+    ct = xs(el, "complexType")
+    choice = xs(xs(ct, "sequence"), "choice", minOccurs="0", maxOccurs="unbounded")
+    for role in _ROS_ROLES[kind]:
+        xs(choice, "element", ref=f"costbt:{ROS_ROLE_TAGS[role]}")
+    _attribute(ct, "ID", "xs:string", "the node ID trees use", required=True)
+    _attribute(ct, NAME_KEYS[kind], "costbt:rosName", f"the {kind}'s ROS name", required=True)
+    _attribute(ct, "type", f"costbt:{kind}Type", "the interface type", required=True)
+    _attribute(ct, "description", "xs:string", "what the leaf does")
+    for option, doc in ROS_OPTIONS[kind].items():
+        type_ = (
+            "costbt:seconds" if option in NUMBER_OPTIONS else "costbt:qos" if option == "qos" else "costbt:fieldPath"
+        )
+        _attribute(ct, option, type_, doc)
+
+
+def _ros(schema: etree._Element) -> None:
+    _ros_types(schema)
+    settings = xs(schema, "element", name="RosInterfaces")
+    document(settings, "where the document's ROS interface packages are, and which distribution")
+    ct = xs(settings, "complexType")
+    _attribute(ct, "path", "xs:string", "';'-separated folders of interface packages, relative to this file")
+    _attribute(ct, "distro", "costbt:distro", "whose standard interface types (humble or jazzy)")
+    for role in ROS_ROLE_TAGS:
+        _ros_port(schema, role)
+    for kind in ROS_KIND_TAGS:
+        _ros_leaf(schema, kind)
+    nodes = xs(schema, "element", name="RosNodes")
+    document(nodes, "the ROS leaves declared in the document")
+    choice = xs(xs(xs(nodes, "complexType"), "sequence"), "choice", minOccurs="0", maxOccurs="unbounded")
+    for tag in ROS_KIND_TAGS.values():
+        xs(choice, "element", ref=f"costbt:{tag}")
+
+
 def _attribute(parent: etree._Element, name: str, type_: str, doc: str, required: bool = False) -> None:
     a = xs(parent, "attribute", name=name, type=type_, **({"use": "required"} if required else {}))
     document(a, doc)
@@ -149,4 +238,5 @@ def costbt_xsd() -> etree._Element:
     _weights(ct)
     default = xs(seq, "element", name="Default", minOccurs="0")
     _weights(xs(default, "complexType"))
+    _ros(schema)
     return schema
