@@ -9,10 +9,12 @@ The syntax reads like BehaviorTree.CPP's XML without the angle brackets: a node 
 followed by its attributes exactly as XML has them (``name="value"``, values always quoted, in source
 order) and its children in braces; ``Action ID="MoveTo"`` and ``SubTree ID="Deliver"`` are the explicit
 forms, and ``SequenceWithMemory <SequenceStar>`` keeps a v3 element name. Tasks, the cost model and the
-weight rules are blocks of ``field = value`` lines. ``// …`` and ``/* … */`` are comments; they are
-kept where the IR has a place for them: before the ``root`` header (the comments before ``<root>`` in
-XML), before an include, a tree, a node, the models block, a node model or a task, after the last child
-of a node, and at the end of the file (``<!-- text -->`` in XML is ``// text`` here). Anywhere else
+weight rules are blocks of ``field = value`` lines; a declared ROS leaf is ``ros KIND ID "name" TYPE``
+with its options and port mappings in braces (``docs/ros2-leaves.md``). ``// …`` and ``/* … */`` are
+comments; they are kept where the IR has a place for them: before the ``root`` header (the comments
+before ``<root>`` in XML), before an include, a tree, a node, the models block, a node model, a task,
+a ROS leaf or a ROS port mapping, after the last child of a node, and at the end of the file
+(``<!-- text -->`` in XML is ``// text`` here). Anywhere else
 (inside a task, after a field) they are the DSL's own, as ``#`` comments are YAML's, and are not
 kept. ::
 
@@ -55,6 +57,12 @@ kept. ::
     weights {
       rule { name = "worker in the cell"  when = "human_present"  eta = 0.51  rho = 0.49  xi = 0.6 }
       default { rho = 1 }
+    }
+    ros interfaces { path = ["interfaces"]  distro = jazzy }
+    ros action NavigateToPose "navigate_to_pose" nav2_msgs/action/NavigateToPose {
+      result_timeout = 120                    // options: field = value
+      in x = pose.pose.position.x default "0" // in / out / feedback PORT = FIELD
+      feedback left = distance_remaining
     }
 
 Every item is optional and top-level items may come in any order. A tree without an ID gets BT.CPP's

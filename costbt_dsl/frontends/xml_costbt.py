@@ -1,4 +1,4 @@
-"""costbt's XML extension elements: tasks, the cost model and weight schedules under ``<root>``.
+"""costbt's XML extension elements under ``<root>``: tasks, the cost model, weight schedules, ROS leaves.
 
 They live in the namespace ``https://costbt.dev/xml/1`` (prefix ``costbt:``); BehaviorTree.CPP and
 Groot2 ignore unknown children of ``<root>``, so the same file still loads there::
@@ -14,11 +14,24 @@ Groot2 ignore unknown children of ``<root>``, so the same file still loads there
         <costbt:Rule name="worker in the cell" when="human_present" eta="0.51" rho="0.49" xi="0.6" upsilon="0"/>
         <costbt:Default eta="0" rho="1" xi="0" upsilon="0"/>
       </costbt:WeightSchedule>
+      <costbt:RosInterfaces path="interfaces" distro="jazzy"/>
+      <costbt:RosNodes>
+        <costbt:Action ID="NavigateToPose" action_name="navigate_to_pose"
+                       type="nav2_msgs/action/NavigateToPose" result_timeout="120">
+          <costbt:Input port="x" field="pose.pose.position.x"/>
+          <costbt:Output port="error_code" field="error_code"/>
+          <costbt:Feedback port="left" field="distance_remaining"/>
+        </costbt:Action>
+      </costbt:RosNodes>
     </root>
 
-Lists use ``;`` as BT.CPP writes them. This module only turns text into the IR, locating every
-value it cannot read (``TASK0xx``); ranges, units and the paper's weight constraints are checked
-by :mod:`costbt_dsl.cost.check`.
+A ROS leaf's element is its kind (``Action``, ``Service``, ``Publisher``, ``Subscriber``; another name
+is kept as a kind the validator reports); ``ID``, the kind's name attribute (``action_name``,
+``service_name``, ``topic_name``) and ``type`` are required, every attribute but ``description`` is an
+option, kept as raw text in source order (``docs/ros2-leaves.md``; checked by
+:mod:`costbt_dsl.validate.ros`). Lists use ``;`` as BT.CPP writes them. This module only turns text
+into the IR, locating every value it cannot read (``TASK0xx``); ranges, units and the paper's weight
+constraints are checked by :mod:`costbt_dsl.cost.check`.
 """
 
 from __future__ import annotations

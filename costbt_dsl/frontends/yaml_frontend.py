@@ -65,6 +65,18 @@ trip exactly; ``#`` lines are YAML's own comments and are not kept. ::
       rules:
         - {name: worker in the cell, when: human_present, eta: 0.51, rho: 0.49, xi: 0.6, upsilon: 0}
       default: {eta: 0, rho: 1, xi: 0, upsilon: 0}
+    ros_interfaces: {path: [interfaces], distro: jazzy}   # docs/ros2-leaves.md
+    ros_nodes:
+      - ID: NavigateToPose
+        kind: action                     # action, service, publisher, subscriber
+        action_name: navigate_to_pose    # service_name / topic_name for the other kinds
+        type: nav2_msgs/action/NavigateToPose
+        result_timeout: 120              # any other key is an option (raw text)
+        comments: []
+        ports:                           # a list: the order of the mappings is kept
+          - {input: x, field: pose.pose.position.x, default: "0"}
+          - {output: error_code, field: error_code}
+          - {feedback: left, field: distance_remaining, comments: []}
 
 Only ``trees`` is required. A tree without ``ID`` gets BT.CPP's ``BehaviorTree_N``; a weight not
 written is 0, as in the XML extension elements; an absent ``default`` is the rule ρ = 1.
