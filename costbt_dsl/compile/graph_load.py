@@ -35,6 +35,7 @@ from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, erro
 from costbt_dsl.frontends.json_depth import JsonLimit, loads_located
 from costbt_dsl.frontends.text_input import read_regular_text
 from costbt_dsl.ir import document as ir_document
+from costbt_dsl.ir import ros as ir_ros
 from costbt_dsl.ir import tasks as ir_tasks
 from costbt_dsl.ir.catalogue import Catalogue
 
@@ -79,6 +80,9 @@ IR_CLASSES: dict[str, type] = {
         ir_tasks.Weights,
         ir_tasks.WeightRule,
         ir_tasks.WeightSchedule,
+        ir_ros.RosPortMap,
+        ir_ros.RosLeaf,
+        ir_ros.RosSettings,
     )
 }
 _TAG = "$"
@@ -145,7 +149,7 @@ def _fields(cls: type) -> tuple[dataclasses.Field[Any], ...]:
 
 @cache
 def _hints(cls: type) -> dict[str, Any]:
-    namespace = {**vars(ir_tasks), **vars(ir_document), "SourceSpan": SourceSpan}
+    namespace = {**vars(ir_tasks), **vars(ir_ros), **vars(ir_document), "SourceSpan": SourceSpan}
     return typing.get_type_hints(cls, globalns=namespace)
 
 

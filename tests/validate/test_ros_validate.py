@@ -333,3 +333,20 @@ def test_costbt_run_dry_run_scripts_declared_leaves(no_type_checks: None) -> Non
 def test_spans_point_at_the_source(tmp_path: Path) -> None:
     leaf = RosLeaf("N", "action", "a", "p/A", span=SourceSpan("x", 3, 1))
     assert leaf.field_span("type") == SourceSpan("x", 3, 1) and leaf.option("qos") is None
+
+
+def test_a_compiled_graph_keeps_the_declared_leaves(tmp_path: Path, no_type_checks: None) -> None:
+    """Regression: the graph file's embedded document could not hold ROS leaves (run failed with a NameError)."""
+    from costbt_dsl.compile.graph_load import decode_document, encode_document
+    from costbt_dsl.frontends.writers.compare import ir_difference
+
+    document, _ = load_document(str(EXAMPLE.with_suffix(".xml")))
+    assert document is not None
+    again = decode_document(encode_document(document))
+    assert ir_difference(document, again) is None and len(again.ros_leaves) == 4
+    r = runner.invoke(app, ["compile", str(EXAMPLE.with_suffix(".cbt")), "-o", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    loaded = load(str(tmp_path / "declared_leaves.graph.json"))
+    assert loaded.ok and loaded.catalogue["BatteryOk"].kind == "condition", loaded.diagnostics
+    r = runner.invoke(app, ["run", str(tmp_path / "declared_leaves.graph.json"), "--backend", "dry-run"])
+    assert r.exit_code == 0 and "SUCCESS" in r.output, r.output
