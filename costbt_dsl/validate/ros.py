@@ -290,10 +290,17 @@ def check_ros_types(document: Document, extra_interfaces: Sequence[str] = ()) ->
 
 
 def _settings_of(document: Document) -> RosSettings | None:
-    """The document's interface settings, else the first included document's that has some."""
+    """The document's interface settings, else those of the first included document that has some.
+
+    An included document's folders are relative to its own folder: they are made absolute here, so
+    the base directory (the top document's folder) does not move them.
+    """
     if document.ros_settings is not None:
         return document.ros_settings
     for doc in document.all_documents():
-        if doc.ros_settings is not None:
-            return doc.ros_settings
+        settings = doc.ros_settings
+        if settings is not None:
+            here = os.path.dirname(os.path.abspath(doc.path))
+            folders = tuple(os.path.join(here, f) for f in settings.interfaces)
+            return RosSettings(folders, settings.distro, settings.span, settings.field_spans)
     return None

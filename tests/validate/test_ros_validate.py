@@ -350,3 +350,26 @@ def test_a_compiled_graph_keeps_the_declared_leaves(tmp_path: Path, no_type_chec
     assert loaded.ok and loaded.catalogue["BatteryOk"].kind == "condition", loaded.diagnostics
     r = runner.invoke(app, ["run", str(tmp_path / "declared_leaves.graph.json"), "--backend", "dry-run"])
     assert r.exit_code == 0 and "SUCCESS" in r.output, r.output
+
+
+def test_settings_of_an_include_are_relative_to_the_include(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    seen: list[RosSettings | None] = []
+
+    def check_types(leaves: list[RosLeaf], settings: RosSettings | None, base_dir: str) -> list[Diagnostic]:
+        seen.append(settings)
+        return []
+
+    module = types.ModuleType(TYPE_CHECKS_MODULE)
+    module.check_types = check_types  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, TYPE_CHECKS_MODULE, module)
+    (tmp_path / "lib").mkdir()
+    _write(tmp_path / "lib", "leaves.cbt", 'ros interfaces { path = ["msgs"] distro = humble }\n')
+    main = _write(
+        tmp_path,
+        "main.cbt",
+        'include "lib/leaves.cbt"\ntree T { Say text="x" }\n'
+        'ros publisher Say "/chatter" std_msgs/msg/String { in text = data }\n',
+    )
+    assert load(main).ok
+    assert seen and seen[0] is not None
+    assert seen[0].interfaces == (str(tmp_path / "lib" / "msgs"),) and seen[0].distro == "humble"
