@@ -86,20 +86,20 @@ CODES: dict[str, str] = {
     # --- the DSL's CBT0xx codes in costbt_dsl.frontends.cbt_frontend.CODES)
     "COST040": "a SequenceCosts/FallbackCosts tasks port names a task the document does not declare",
     "COST041": "a SequenceCosts/FallbackCosts tasks port lists a different number of ids than it has children",
-    # --- declared ROS leaves (costbt_dsl.validate.ros; the checks against the interface types are the
-    # --- ros2 backend's, costbt_backends.ros2.declared)
-    "ROS001": "a declared ROS leaf of an unknown kind (action, service, publisher, subscriber)",
-    "ROS002": "a declared ROS leaf's ID is not a valid node ID",
-    "ROS003": "a ROS leaf ID is declared twice",
-    "ROS004": "a ROS leaf ID that is a built-in or registered node, a tree or a TreeNodesModel entry",
-    "ROS005": "an action, service or topic name that breaks the ROS 2 name rules",
-    "ROS006": "an interface type that is not pkg/action|srv|msg/Name (or pkg/Name) for the leaf's kind",
-    "ROS007": "an option the leaf's kind does not have",
-    "ROS008": "an option or interface setting with a bad value (seconds below 0, an unknown QoS profile or distro)",
-    "ROS009": "a mapped port name that BT.CPP forbids or reserves",
-    "ROS010": "a port mapped twice (or mapped onto the port that names the action, service or topic)",
-    "ROS011": "a port role the leaf's kind does not have (or a default on an output)",
-    "ROS012": "a field path that is not a dotted path of field names",
+    # --- declared ROS leaves (costbt_dsl.validate.ros; the interface files' ROS00x codes and the checks
+    # --- against the interface types, ROS2xx, are the ros2 backend's: costbt_backends.ros2)
+    "ROS101": "a declared ROS leaf of an unknown kind (action, service, publisher, subscriber)",
+    "ROS102": "a declared ROS leaf's ID is not a valid node ID",
+    "ROS103": "a ROS leaf ID is declared twice",
+    "ROS104": "a ROS leaf ID that is a built-in or registered node, a tree or a TreeNodesModel entry",
+    "ROS105": "an action, service or topic name that breaks the ROS 2 name rules",
+    "ROS106": "an interface type that is not pkg/action|srv|msg/Name (or pkg/Name) for the leaf's kind",
+    "ROS107": "an option the leaf's kind does not have",
+    "ROS108": "an option or interface setting with a bad value (seconds below 0, an unknown QoS profile or distro)",
+    "ROS109": "a mapped port name that BT.CPP forbids or reserves",
+    "ROS110": "a port mapped twice (or mapped onto the port that names the action, service or topic)",
+    "ROS111": "a port role the leaf's kind does not have (or a default on an output)",
+    "ROS112": "a field path that is not a dotted path of field names",
     # --- internal
     "INT001": "internal error in costbt (please report it)",
 }

@@ -1,4 +1,4 @@
-"""Checks of the ROS leaves a document declares (``docs/ros2-leaves.md``; codes ``ROS0xx``).
+"""Checks of the ROS leaves a document declares (``docs/ros2-leaves.md``; codes ``ROS1xx``).
 
 What can be checked without the interface files is checked here: the kind, the ID (valid, declared
 once, not a built-in or registered node, a tree or a ``<TreeNodesModel>`` entry), the ROS name and
@@ -148,49 +148,49 @@ class _Checker:
         if settings.distro is not None and settings.distro not in DISTROS:
             hint = did_you_mean(settings.distro, DISTROS, 0.5)
             msg = f"distro '{settings.distro}' is not one costbt knows (known: {', '.join(DISTROS)}){hint}"
-            self.report("ROS008", msg, settings.field_span("distro"))
+            self.report("ROS108", msg, settings.field_span("distro"))
         for folder in settings.interfaces:
             if not folder.strip():
-                self.report("ROS008", "an interface folder in path is empty", settings.field_span("path"))
+                self.report("ROS108", "an interface folder in path is empty", settings.field_span("path"))
 
     def leaf(self, leaf: RosLeaf, first: dict[str, RosLeaf]) -> None:
         self.identity(leaf, first)
         if leaf.kind not in ROS_KINDS:
             hint = did_you_mean(leaf.kind, ROS_KINDS, 0.5)
             msg = f"'{leaf.kind}' is not a ROS leaf kind (known: {', '.join(ROS_KINDS)}){hint}"
-            self.report("ROS001", msg, leaf.span)
+            self.report("ROS101", msg, leaf.span)
             return
         what = f"ROS {leaf.kind} '{leaf.id}'"
         name_key = NAME_KEYS[leaf.kind]
         problem = ros_name_problem(leaf.ros_name)
         if problem is not None:
-            self.report("ROS005", f"{name_key} '{leaf.ros_name}' of {what} {problem}", leaf.field_span("ros_name"))
+            self.report("ROS105", f"{name_key} '{leaf.ros_name}' of {what} {problem}", leaf.field_span("ros_name"))
         problem = type_problem(leaf.kind, leaf.type)
         if problem is not None:
-            self.report("ROS006", f"type '{leaf.type}' of {what} {problem}", leaf.field_span("type"))
+            self.report("ROS106", f"type '{leaf.type}' of {what} {problem}", leaf.field_span("type"))
         self.options(leaf, what)
         self.ports(leaf, what, name_key)
 
     def identity(self, leaf: RosLeaf, first: dict[str, RosLeaf]) -> None:
         span = leaf.field_span("id")
         if not is_model_name(leaf.id):
-            self.report("ROS002", f"'{leaf.id}' is not a valid node ID for a declared ROS leaf", span)
+            self.report("ROS102", f"'{leaf.id}' is not a valid node ID for a declared ROS leaf", span)
             return
         earlier = first.get(leaf.id)
         if earlier is not None:
             at = f" (first at {where(earlier.span)})" if earlier.span is not None else ""
-            self.report("ROS003", f"ROS leaf '{leaf.id}' is declared twice{at}; keep one", span)
+            self.report("ROS103", f"ROS leaf '{leaf.id}' is declared twice{at}; keep one", span)
             return
         first[leaf.id] = leaf
         given = self.ctx.given
         if given is not None and leaf.id in given:
             spec = given[leaf.id]
             what = "a built-in node" if spec.origin in ("builtin", "costbt") else f"a node type ({spec.origin})"
-            self.report("ROS004", f"ROS leaf '{leaf.id}' has the ID of {what}; choose another ID", span)
+            self.report("ROS104", f"ROS leaf '{leaf.id}' has the ID of {what}; choose another ID", span)
         elif leaf.id in self.ctx.trees:
             tree = self.ctx.trees[leaf.id]
             msg = f"ROS leaf '{leaf.id}' has the ID of a tree (at {where(tree.span)}); choose another ID"
-            self.report("ROS004", msg, span)
+            self.report("ROS104", msg, span)
         else:
             model = next((m for m in self.ctx.document.model_list() if m.id == leaf.id), None)
             if model is not None:
@@ -198,7 +198,7 @@ class _Checker:
                     f"ROS leaf '{leaf.id}' is also a <TreeNodesModel> entry (at {where(model.span)}); "
                     "the declaration is the model: remove the entry"
                 )
-                self.report("ROS004", msg, span)
+                self.report("ROS104", msg, span)
 
     def options(self, leaf: RosLeaf, what: str) -> None:
         known = ROS_OPTIONS[leaf.kind]
@@ -209,7 +209,7 @@ class _Checker:
                 others = [kind for kind, opts in ROS_OPTIONS.items() if name in opts]
                 elsewhere = f"; it is an option of {' and '.join(others)} leaves" if others else ""
                 msg = f"{what} has no option '{name}' (known: {', '.join(known)}){hint}{elsewhere}"
-                self.report("ROS007", msg, span)
+                self.report("ROS107", msg, span)
                 continue
             problem: str | None = None
             if name in NUMBER_OPTIONS:
@@ -222,7 +222,7 @@ class _Checker:
             elif name == "success_field":
                 problem = field_path_problem(value)
             if problem is not None:
-                self.report("ROS008", f"{name} '{value}' of {what} {problem}", span)
+                self.report("ROS108", f"{name} '{value}' of {what} {problem}", span)
 
     def ports(self, leaf: RosLeaf, what: str, name_key: str) -> None:
         seen: dict[str, SourceSpan | None] = {}
@@ -232,14 +232,14 @@ class _Checker:
             if not is_port_name(m.port) or m.port in _RESERVED_PORTS:
                 reason = "is reserved" if m.port in _RESERVED_PORTS else "is not a valid port name"
                 msg = f"port '{m.port}' of {what} {reason} (BT.CPP: a letter first, no blanks or <>&\"'/\\:*?|.)"
-                self.report("ROS009", msg, port_span)
+                self.report("ROS109", msg, port_span)
             elif m.port == name_key:
                 msg = f"port '{m.port}' of {what} is the port that names the {leaf.kind}'s ROS name; map another port"
-                self.report("ROS010", msg, port_span)
+                self.report("ROS110", msg, port_span)
             elif m.port in seen:
                 earlier = seen[m.port]
                 at = f" (first at {where(earlier)})" if earlier is not None else ""
-                self.report("ROS010", f"port '{m.port}' of {what} is mapped twice{at}; keep one", port_span)
+                self.report("ROS110", f"port '{m.port}' of {what} is mapped twice{at}; keep one", port_span)
             else:
                 seen[m.port] = port_span
             if m.role not in allowed:
@@ -247,13 +247,13 @@ class _Checker:
                 article = "an" if leaf.kind[:1] in "aeiou" else "a"
                 role_word = _ROLE_WORDS.get(m.role, m.role)
                 msg = f"{what} cannot have {role_word} port ('{m.port}'): {article} {leaf.kind} has {roles}"
-                self.report("ROS011", msg, m.span)
+                self.report("ROS111", msg, m.span)
             elif m.default is not None and m.role != "input":
                 msg = f"port '{m.port}' of {what} is {_ROLE_WORDS[m.role]} port: only an input has a default"
-                self.report("ROS011", msg, m.field_span("default"))
+                self.report("ROS111", msg, m.field_span("default"))
             problem = field_path_problem(m.field)
             if problem is not None:
-                self.report("ROS012", f"field '{m.field}' of port '{m.port}' ({what}) {problem}", m.field_span("field"))
+                self.report("ROS112", f"field '{m.field}' of port '{m.port}' ({what}) {problem}", m.field_span("field"))
 
 
 def check_ros(ctx: Context) -> list[Diagnostic]:

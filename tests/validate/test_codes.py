@@ -575,30 +575,30 @@ CASES: list[Case] = [
     *[
         Case(f"ros-{code.lower()}", {"main.xml": ros_document(leaf)}, [(code, 4, column)])
         for code, leaf, column in [
-            ("ROS001", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
-            ("ROS002", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
-            ("ROS004", '<costbt:Action ID="Sequence" action_name="a" type="p/action/A"/>', 16),
-            ("ROS005", '<costbt:Action ID="N" action_name="a//b" type="p/action/A"/>', 23),
-            ("ROS006", '<costbt:Action ID="N" action_name="a" type="p/srv/A"/>', 39),
-            ("ROS007", '<costbt:Action ID="N" action_name="a" type="p/action/A" timeout="1"/>', 57),
-            ("ROS008", '<costbt:Action ID="N" action_name="a" type="p/action/A" result_timeout="-1"/>', 57),
+            ("ROS101", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
+            ("ROS102", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
+            ("ROS104", '<costbt:Action ID="Sequence" action_name="a" type="p/action/A"/>', 16),
+            ("ROS105", '<costbt:Action ID="N" action_name="a//b" type="p/action/A"/>', 23),
+            ("ROS106", '<costbt:Action ID="N" action_name="a" type="p/srv/A"/>', 39),
+            ("ROS107", '<costbt:Action ID="N" action_name="a" type="p/action/A" timeout="1"/>', 57),
+            ("ROS108", '<costbt:Action ID="N" action_name="a" type="p/action/A" result_timeout="-1"/>', 57),
             (
-                "ROS009",
+                "ROS109",
                 '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="a b" field="x"/>',
                 71,
             ),
             (
-                "ROS010",
+                "ROS110",
                 '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="action_name" field="x"/>',
                 71,
             ),
             (
-                "ROS011",
+                "ROS111",
                 '<costbt:Service ID="N" service_name="a" type="p/srv/A"><costbt:Feedback port="f" field="x"/>',
                 56,
             ),
             (
-                "ROS012",
+                "ROS112",
                 '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="p" field="x..y"/>',
                 80,
             ),
@@ -611,7 +611,7 @@ CASES: list[Case] = [
                 '<costbt:Action ID="N" action_name="a" type="p/A"/>\n<costbt:Action ID="N" action_name="b" type="p/A"/>'
             )
         },
-        [("ROS003", 5, 16)],
+        [("ROS103", 5, 16)],
     ),
     # ------------------------------------------------------------------ internal
     Case("internal-error", {"main.xml": tree("<AlwaysSuccess/>")}, [("INT001", 1, 1)], setup=_explode),

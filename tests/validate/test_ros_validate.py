@@ -199,9 +199,9 @@ _BAD = {
     "}\n",
 }
 _WHERE = {
-    "xml": {"ROS008": [(3, 23), (5, 72)], "ROS005": [(5, 28)], "ROS007": [(5, 85)], "ROS011": [(6, 3)]},
-    "yaml": {"ROS008": [(5, 18), (11, 3)], "ROS005": [(9, 3)], "ROS007": [(12, 3)], "ROS011": [(14, 5)]},
-    "cbt": {"ROS008": [(3, 18), (5, 3)], "ROS005": [(4, 19)], "ROS007": [(6, 3)], "ROS011": [(7, 3)]},
+    "xml": {"ROS108": [(3, 23), (5, 72)], "ROS105": [(5, 28)], "ROS107": [(5, 85)], "ROS111": [(6, 3)]},
+    "yaml": {"ROS108": [(5, 18), (11, 3)], "ROS105": [(9, 3)], "ROS107": [(12, 3)], "ROS111": [(14, 5)]},
+    "cbt": {"ROS108": [(3, 18), (5, 3)], "ROS105": [(4, 19)], "ROS107": [(6, 3)], "ROS111": [(7, 3)]},
 }
 
 
@@ -226,12 +226,12 @@ def test_a_tree_and_a_model_cannot_share_a_leaf_id(tmp_path: Path, no_type_check
         'ros action Nav "n" p/A {}\nros action T "t" p/A {}\n',
     )
     found = [(d.code, d.span.line, d.span.column) for d in load(path).diagnostics]
-    assert ("ROS004", 4, 12) in found and ("ROS004", 5, 12) in found
+    assert ("ROS104", 4, 12) in found and ("ROS104", 5, 12) in found
 
 
 def test_an_unknown_kind_is_reported_with_a_suggestion(tmp_path: Path, no_type_checks: None) -> None:
     path = _write(tmp_path, "k.cbt", 'ros actoin Nav "n" p/A {}\n')
-    diagnostics = [d for d in load(path).diagnostics if d.code == "ROS001"]
+    diagnostics = [d for d in load(path).diagnostics if d.code == "ROS101"]
     assert len(diagnostics) == 1 and "did you mean 'action'?" in diagnostics[0].message
     assert (diagnostics[0].span.line, diagnostics[0].span.column) == (1, 1)
 
@@ -248,7 +248,7 @@ def test_the_type_checks_are_called_with_the_leaves_settings_and_folders(
         calls.append((leaves, settings, base_dir))
         span = leaves[0].ports[0].field_span("field")
         assert span is not None
-        return [error("ROS020", "'tex' is not a field of std_msgs/msg/String (fields: data)", span)]
+        return [error("ROS202", "'tex' is not a field of std_msgs/msg/String (fields: data)", span)]
 
     module = types.ModuleType(TYPE_CHECKS_MODULE)
     module.check_types = check_types  # type: ignore[attr-defined]
@@ -260,7 +260,7 @@ def test_the_type_checks_are_called_with_the_leaves_settings_and_folders(
         'ros publisher Say "/chatter" std_msgs/msg/String {\n  in text = tex\n}\n',
     )
     loaded = load(path, interfaces=["extra"])
-    assert [(d.code, d.span.line, d.span.column) for d in loaded.diagnostics] == [("ROS020", 5, 13)]
+    assert [(d.code, d.span.line, d.span.column) for d in loaded.diagnostics] == [("ROS202", 5, 13)]
     ((leaves, settings, base_dir),) = calls
     assert [leaf.id for leaf in leaves] == ["Say"] and base_dir == str(tmp_path)
     assert settings is not None and settings.interfaces == ("mine", os.path.abspath("extra"))
@@ -296,9 +296,9 @@ def test_costbt_validate_prints_one_line_per_problem(tmp_path: Path, no_type_che
     r = runner.invoke(app, ["validate", path, "--interfaces", str(tmp_path)])
     assert r.exit_code == 1 and "Traceback" not in r.output
     lines = [line for line in r.output.splitlines() if line]
-    assert f"{path}:3:18: error[ROS008]: distro 'iron' is not one costbt knows (known: humble, jazzy)" in lines
+    assert f"{path}:3:18: error[ROS108]: distro 'iron' is not one costbt knows (known: humble, jazzy)" in lines
     assert (
-        f"{path}:7:3: error[ROS011]: ROS publisher 'Pub' cannot have an output port ('out'): a publisher has input"
+        f"{path}:7:3: error[ROS111]: ROS publisher 'Pub' cannot have an output port ('out'): a publisher has input"
         in lines
     )
     assert all(line.startswith(f"{path}:") for line in lines)
