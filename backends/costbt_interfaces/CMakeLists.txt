@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/KeyValue.msg"
   "msg/HumanIntention.msg"
   "action/ExecuteTask.action"
+  "action/ExecuteTree.action"
   DEPENDENCIES builtin_interfaces action_msgs
 )
 

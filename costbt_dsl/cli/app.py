@@ -12,6 +12,7 @@ from costbt_dsl.cli.diagram import diagram
 from costbt_dsl.cli.main import main
 from costbt_dsl.cli.nodes import nodes
 from costbt_dsl.cli.plot import plot
+from costbt_dsl.cli.ros2 import ros2_app
 from costbt_dsl.cli.run import run
 from costbt_dsl.cli.schema import schema
 from costbt_dsl.cli.serve import serve
@@ -37,5 +38,6 @@ app.command("schema")(interruptible(schema))
 app.command("serve")(interruptible(serve))
 app.command("plot")(interruptible(plot))
 app.command("sweep")(interruptible(sweep))
+app.add_typer(ros2_app, name="ros2")
 
 __all__ = ["app", "main"]

@@ -67,7 +67,7 @@ DATA_PACKAGE = "costbt_backends.interfaces"
 ENV_DIR = "COSTBT_INTERFACES_DIR"
 #: The interface files, relative to the package root (what CMakeLists.txt generates).
 MESSAGE_FILES = ("msg/KeyValue.msg", "msg/HumanIntention.msg")
-ACTION_FILES = ("action/ExecuteTask.action",)
+ACTION_FILES = ("action/ExecuteTask.action", "action/ExecuteTree.action")
 #: ROS 2 distributions whose rosbags store supplies the standard messages.
 DISTROS: dict[str, Stores] = {"humble": Stores.ROS2_HUMBLE, "jazzy": Stores.ROS2_JAZZY}
 
