@@ -136,11 +136,13 @@ def _stop(server: object, exc: KeyboardInterrupt) -> NoReturn:
     signum = signum_of(exc)
     name = signal_name(signum)
     with holding_signals():
+        running = server.busy
         server.stop(f"the server was stopped by {name}")
         server.close()
     gate = signal_gate()
     if gate is None or not gate.reported:
-        sys.stderr.write(f"costbt: interrupted by {name}; a running tree was halted and its goal aborted\n")
+        detail = "; the running tree was halted and its goal aborted" if running else ""
+        sys.stderr.write(f"costbt: interrupted by {name}{detail}\n")
     if gate is not None:
         gate.reported = True
     raise typer.Exit(exit_code(signum))

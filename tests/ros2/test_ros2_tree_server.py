@@ -58,6 +58,9 @@ TREES = """\
   <BehaviorTree ID="Fails">
     <AlwaysFailure/>
   </BehaviorTree>
+  <BehaviorTree ID="Raises">
+    <Script code="x := missing + 1"/>
+  </BehaviorTree>
 </root>
 """
 EXECUTE_TREE = ActionTypes.of(ACTION_TYPE)
@@ -162,6 +165,37 @@ def test_an_empty_target_runs_the_main_tree_and_failure_aborts(
     assert (fails.status, fails.result.status, fails.result.ticks) == (GoalStatus.ABORTED, FAILURE, 1)
 
 
+def test_a_tree_that_raises_ends_aborted_with_the_error(
+    tmp_path: Path, types: RosTypes, client: tuple[ActionClient, list[Any]]
+) -> None:
+    server = _serve(tmp_path)
+    action, _feedback = client
+    try:
+        outcome = _start(action, types, "Raises").result.result(timeout=WAIT)
+        after = _start(action, types, "Fails").result.result(timeout=WAIT)  # the server goes on
+    finally:
+        server.close()
+    assert outcome.status == GoalStatus.ABORTED
+    message = outcome.result.return_message
+    assert message.startswith("node 'Script' (Script) raised at tick 1: Variable not found: missing"), message
+    assert after.status == GoalStatus.ABORTED and after.result.status == FAILURE
+
+
+def test_a_stopping_server_rejects_goals(
+    tmp_path: Path, types: RosTypes, client: tuple[ActionClient, list[Any]]
+) -> None:
+    said: list[str] = []
+    server = _serve(tmp_path, say=said.append)
+    action, _feedback = client
+    try:
+        assert server.stop("test over")
+        assert server.wait(0.0)
+        assert not _start(action, types, "Fails").accepted
+    finally:
+        server.close()
+    assert said[-1].endswith("rejected a goal for 'Fails': the server is stopping")
+
+
 def test_an_unknown_tree_and_a_second_goal_are_rejected(
     tmp_path: Path, make_node: MakeNode, types: RosTypes, client: tuple[ActionClient, list[Any]]
 ) -> None:
@@ -181,7 +215,7 @@ def test_an_unknown_tree_and_a_second_goal_are_rejected(
     finally:
         server.close()
     rejections = [line for line in said if "rejected" in line]
-    assert "no tree 'Nope' (trees: Boxing, Check, Fails, Raw)" in rejections[0]
+    assert "no tree 'Nope' (trees: Boxing, Check, Fails, Raises, Raw)" in rejections[0]
     assert "a tree is already running" in rejections[1]
 
 
@@ -240,8 +274,13 @@ def test_two_documents_with_the_same_tree_id_are_refused(tmp_path: Path) -> None
     assert (diag.code, diag.span.path.endswith("other.xml"), diag.span.line) == ("ROS201", True, 2)
 
 
-def test_the_command_serves_until_sigint_which_aborts_the_running_goal(
-    tmp_path: Path, make_node: MakeNode, types: RosTypes, client: tuple[ActionClient, list[Any]]
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_the_command_serves_until_a_stop_signal_which_aborts_the_running_goal(
+    signum: signal.Signals,
+    tmp_path: Path,
+    make_node: MakeNode,
+    types: RosTypes,
+    client: tuple[ActionClient, list[Any]],
 ) -> None:
     robot = Robot(make_node("robot"), types, hold=True)
     tree = tmp_path / "trees.xml"
@@ -256,19 +295,28 @@ def test_the_command_serves_until_sigint_which_aborts_the_running_goal(
         handle = _start(action, types, "Boxing")
         assert handle.accepted
         assert wait_until(lambda: robot.started == ["gear1"])
-        process.send_signal(signal.SIGINT)
+        process.send_signal(signum)
         outcome = handle.result.result(timeout=WAIT)
         _out, err = process.communicate(timeout=4 * WAIT)
     finally:
         if process.poll() is None:
             process.kill()
             process.wait(WAIT)
-    assert process.returncode == 130, err
+    assert process.returncode == 128 + signum, err
     assert "Traceback" not in err
-    assert err.strip().splitlines()[-1].startswith("costbt: interrupted by SIGINT")
+    assert err.strip().splitlines()[-1] == (
+        f"costbt: interrupted by {signum.name}; the running tree was halted and its goal aborted"
+    )
     assert outcome.status == GoalStatus.ABORTED
-    assert "SIGINT" in outcome.result.return_message
+    assert outcome.result.return_message.startswith(f"Boxing: the server was stopped by {signum.name} at tick ")
     assert robot.server.join(WAIT) and robot.statuses() == ["CANCELED"]
+
+
+def test_a_document_without_trees_is_refused(tmp_path: Path) -> None:
+    empty = _loaded(tmp_path, '<root BTCPP_format="4">\n  <TreeNodesModel/>\n</root>\n', "empty.xml")
+    with pytest.raises(DiagnosticError) as caught:
+        served_trees([empty])
+    assert [(d.code, d.span.line) for d in caught.value.diagnostics] == [("ROS202", 1)]
 
 
 def test_the_command_reports_bad_documents_and_exits_1(tmp_path: Path) -> None:
@@ -285,3 +333,17 @@ def test_the_command_reports_bad_documents_and_exits_1(tmp_path: Path) -> None:
     assert done.returncode == 1, done.stderr
     assert done.stderr.startswith(f"{bad}:2:"), done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_the_command_line_loads_no_dds_until_a_ros2_command_runs() -> None:
+    code = (
+        "import sys\n"
+        "from typer.testing import CliRunner\n"
+        "from costbt_dsl.cli.app import app\n"
+        "result = CliRunner().invoke(app, ['ros2', 'serve', '--help'])\n"
+        "assert result.exit_code == 0, result.output\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('cyclonedds', 'rosbags')))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'backends'}"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, env=env)
+    assert (done.returncode, done.stdout.strip()) == (0, "[]"), done.stderr

@@ -354,6 +354,12 @@ class TreeServer:
         """An ExecuteTree result."""
         return self.link.node.types.message(self.types.result, status=status, return_message=message, ticks=ticks)
 
+    @property
+    def busy(self) -> bool:
+        """Whether a goal is running."""
+        with self._lock:
+            return self._busy
+
     def stop_reason(self) -> str | None:
         """Why the server is stopping (:meth:`stop`), or None while it serves."""
         with self._lock:
