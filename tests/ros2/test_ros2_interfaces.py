@@ -9,6 +9,7 @@ import pytest
 from lxml import etree
 
 from costbt_backends.ros2 import interfaces
+from costbt_backends.ros2.interface_files import listed_files
 from costbt_backends.ros2.interfaces import CODES, RosTypes, interface_root, load_types
 from costbt_dsl.diagnostics import DiagnosticError, render_concise
 
@@ -75,10 +76,16 @@ def test_jazzy_store_loads_too(interfaces_dir: Path) -> None:
 
 
 def test_colcon_package_lists_the_files_costbt_reads(interfaces_dir: Path) -> None:
-    cmake = (interfaces_dir / "CMakeLists.txt").read_text()
-    for rel in (*interfaces.MESSAGE_FILES, *interfaces.ACTION_FILES):
-        assert f'"{rel}"' in cmake
-        assert (interfaces_dir / rel).is_file()
+    """costbt reads what CMakeLists.txt hands to rosidl: every definition file of the package, no other."""
+    listed = listed_files(interfaces_dir)
+    assert listed is not None
+    on_disk = sorted(
+        f"{p.parent.name}/{p.name}"
+        for kind in ("msg", "srv", "action")
+        for p in interfaces_dir.glob(f"{kind}/*.{kind}")
+    )
+    assert sorted(listed) == on_disk
+    assert {"msg/KeyValue.msg", "msg/HumanIntention.msg", "action/ExecuteTask.action"} <= set(listed)
     package = etree.parse(str(interfaces_dir / "package.xml")).getroot()
     assert package.findtext("name") == interfaces.PACKAGE
     assert package.findtext("member_of_group") == "rosidl_interface_packages"
@@ -96,7 +103,9 @@ def test_installed_package_data_is_the_colcon_package(monkeypatch: pytest.Monkey
     """Needs pyproject's mapping of costbt_backends.interfaces onto backends/costbt_interfaces."""
     monkeypatch.delenv(interfaces.ENV_DIR, raising=False)
     root = interface_root()
-    for rel in (*interfaces.MESSAGE_FILES, *interfaces.ACTION_FILES):
+    listed = listed_files(interfaces_dir)
+    assert listed
+    for rel in listed:
         node = root
         for part in rel.split("/"):
             node = node / part
@@ -167,5 +176,5 @@ def test_ros004_unknown_type_located_in_a_later_section(tmp_path: Path) -> None:
 
 def test_every_code_is_tested() -> None:
     """Each code of CODES has a test above that checks its exact line:col."""
-    tested = {"ROS001", "ROS002", "ROS003", "ROS004"}
+    tested = {"ROS001", "ROS002", "ROS003", "ROS004", "ROS005", "ROS006"}  # 005, 006: test_ros2_interface_packages.py
     assert tested == set(CODES)
