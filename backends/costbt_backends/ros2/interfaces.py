@@ -271,6 +271,8 @@ class RosTypes:
         self._services: set[str] = {_CANCEL_GOAL}
         self._lock = threading.RLock()
         self._hash_store: Typestore | None = None
+        #: Field default values as written (``float64 w 1``), which rosbags' parser drops.
+        self._field_defaults: dict[str, dict[str, str]] = {"geometry_msgs/msg/Quaternion": {"w": "1"}}
 
     # --- packages
 
@@ -339,6 +341,10 @@ class RosTypes:
             return
         self._definitions.update(types)
         self._parsed.update(parsed)
+        for ros_type in parsed:
+            written = _written_defaults(types[ros_type].text)
+            if written:
+                self._field_defaults[ros_type] = written
         self._actions.update(defs.actions)
         self._services.update(defs.services)
         self._hash_store = None
@@ -392,6 +398,15 @@ class RosTypes:
         messages = {n for n in self.store.fielddefs if n.split("/")[1:2] == ["msg"]}
         return self._resolve(name, "msg", messages)
 
+    def interfaces(self, package: str) -> list[str]:
+        """The actions, services and messages of ``package`` (read if not yet), in that order, each sorted."""
+        self.load_package(package)
+        with self._lock:
+            actions = sorted(a for a in self._actions if a.startswith(f"{package}/"))
+            services = sorted(s for s in self._services if s.startswith(f"{package}/"))
+        messages = sorted(n for n in self.store.fielddefs if n.startswith(f"{package}/msg/"))
+        return [*actions, *services, *messages]
+
     def knows(self, ros_type: str) -> bool:
         """Whether ``ros_type`` (any message, including derived ones such as ``pkg/srv/S_Request``) is defined."""
         if ros_type not in self.store.fielddefs:
@@ -403,9 +418,18 @@ class RosTypes:
         return self.store.types[ros_type](**fields)
 
     def default(self, ros_type: str) -> Any:
-        """A message of ``ros_type`` with every field at its ROS default (zeros, empty strings and sequences)."""
+        """A message of ``ros_type`` with every field at its ROS default.
+
+        The default written in the definition (``float64 w 1``; geometry_msgs' Quaternion has ``w``
+        1), else zero, false, the empty string, an empty sequence, a zero-filled array.
+        """
         _consts, fields = self.store.fielddefs[ros_type]
-        return self.store.types[ros_type](**{name: self._default_value(desc) for name, desc in fields})
+        written = self._field_defaults.get(ros_type, {})
+        values = {}
+        for name, desc in fields:
+            literal = written.get(name)
+            values[name] = self._default_value(desc) if literal is None else _literal(desc, literal)
+        return self.store.types[ros_type](**values)
 
     def _default_value(self, desc: tuple[Any, Any]) -> Any:
         kind, detail = desc
@@ -530,6 +554,38 @@ class RosTypes:
 
 
 _KIND_WORD = {"msg": "message", "srv": "service", "action": "action"}
+
+
+def _written_defaults(text: str) -> dict[str, str]:
+    """``{field: default text}`` of the fields a definition gives a default (``int32 n 5``, ``string s "a"``)."""
+    out: dict[str, str] = {}
+    for raw in text.splitlines():
+        code = raw.split("#", 1)[0].strip() if '"' not in raw and "'" not in raw else raw.strip()
+        parts = code.split(None, 2)
+        if len(parts) == 3 and "=" not in parts[1] and not parts[2].startswith("="):
+            out[parts[1]] = parts[2].strip()
+    return out
+
+
+def _literal(desc: tuple[Any, Any], text: str) -> Any:
+    """A written default value as the field's Python value (numbers, bools, quoted strings, ``[a, b]``)."""
+    kind, detail = desc
+    if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+        inner, _size = detail
+        items = [t.strip() for t in text.strip().strip("[]").split(",") if t.strip()]
+        values = [_literal(inner, item) for item in items]
+        if inner[0] == Nodetype.BASE and inner[1][0] in _NUMPY:
+            return np.array(values, dtype=_NUMPY[inner[1][0]])
+        return values
+    base = detail[0] if kind == Nodetype.BASE else ""
+    if base in ("string", "wstring"):
+        value = text.strip()
+        return value[1:-1] if len(value) >= 2 and value[0] == value[-1] and value[0] in "\"'" else value
+    if base == "bool":
+        return text.strip().lower() in ("true", "1")
+    if base.startswith("float"):
+        return float(text)
+    return int(text, 0)
 
 
 def _char_as_uint8(store: Typestore) -> None:
