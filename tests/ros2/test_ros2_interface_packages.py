@@ -136,6 +136,21 @@ def test_type_hashes_are_rosidls(tmp_path: Path, distro: str) -> None:
     assert types.type_hash("costbt_interfaces/action/ExecuteTask").startswith("RIHS01_")
 
 
+def test_an_actions_derived_types_hash_as_rosidls(tmp_path: Path) -> None:
+    """The derived SendGoal response and GetResult request depend only on their name and rosidl's fields.
+
+    Checked against the hashes rosidl generated for an action ``roomie_msgs/action/PerformTask``.
+    """
+    folder = _package(tmp_path, "roomie_msgs", {"action/PerformTask.action": "int32 a\n---\nint32 b\n---\nint32 c\n"})
+    types = load_types(paths=[folder])
+    assert types.type_hash("roomie_msgs/action/PerformTask_SendGoal_Response") == (
+        "RIHS01_6303a074a702581dbb8f3d9e5b0eb820c4c78235a3cc511afb4fb8275b747cb5"
+    )
+    assert types.type_hash("roomie_msgs/action/PerformTask_GetResult_Request") == (
+        "RIHS01_faa3b22cc7002050bd2663ddbffb5575693127bff6fd4844136b05c7f401f9df"
+    )
+
+
 @pytest.mark.parametrize("distro", ["humble", "jazzy"])
 def test_every_store_message_has_a_default_that_serializes(distro: str) -> None:
     types = load_types(distro=distro)
