@@ -1,5 +1,7 @@
 """``costbt ros2 …``: ROS 2 commands. ``costbt ros2 serve TREE... [--period S] [--node-name N] [--trace F]``.
 
+``interface list|show`` (:mod:`costbt_dsl.cli.ros2_interface`) is registered here too.
+
 ``serve`` is a tree execution server (:mod:`costbt_backends.ros2.tree_server`): other ROS nodes
 start, watch and cancel the served documents' trees through the ``ExecuteTree`` action. Everything
 ROS is imported inside the command, so ``costbt --help`` never loads cyclonedds.
@@ -24,6 +26,7 @@ from costbt_dsl.cli.common import (
     make_factory,
     print_diagnostics,
 )
+from costbt_dsl.cli.ros2_interface import interface_app
 from costbt_dsl.diagnostics import has_errors, sort_key
 
 if TYPE_CHECKING:
@@ -169,3 +172,4 @@ def _load_all(
 
 
 ros2_app.command("serve")(interruptible(serve))
+ros2_app.add_typer(interface_app, name="interface")

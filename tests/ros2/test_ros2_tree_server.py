@@ -63,7 +63,7 @@ TREES = """\
   </BehaviorTree>
 </root>
 """
-EXECUTE_TREE = ActionTypes.of(ACTION_TYPE)
+EXECUTE_TREE = ActionTypes.of(ACTION_TYPE)  # the names rosidl derives (what RosTypes.action gives)
 
 
 def _loaded(tmp_path: Path, text: str = TREES, name: str = "trees.xml") -> Loaded:
@@ -340,8 +340,9 @@ def test_the_command_line_loads_no_dds_until_a_ros2_command_runs() -> None:
         "import sys\n"
         "from typer.testing import CliRunner\n"
         "from costbt_dsl.cli.app import app\n"
-        "result = CliRunner().invoke(app, ['ros2', 'serve', '--help'])\n"
-        "assert result.exit_code == 0, result.output\n"
+        "for args in (['ros2', 'serve', '--help'], ['ros2', 'interface', '--help']):\n"
+        "    result = CliRunner().invoke(app, args)\n"
+        "    assert result.exit_code == 0, result.output\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('cyclonedds', 'rosbags')))\n"
     )
     env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'backends'}"}

@@ -263,7 +263,7 @@ class TreeServer:
         self.trace = trace
         self.feedback_interval = feedback_interval
         self.say = say
-        self.types: ActionTypes = _execute_tree_types(link.node.types)
+        self.types: ActionTypes = link.node.types.action(ACTION_TYPE)
         self.name = action_name(link.node, name)
         self._lock = threading.Lock()
         self._busy = False
@@ -557,16 +557,6 @@ class _GoalRun:
         else:
             handle.abort(result)
         server.say(f"{self.tag}: {status.name}: {message}")
-
-
-def _execute_tree_types(types: Any) -> ActionTypes:
-    """The ExecuteTree type names (``RosTypes.action`` once the generic loader has it)."""
-    action = getattr(types, "action", None)
-    if callable(action):
-        return action(ACTION_TYPE)  # type: ignore[no-any-return]
-    from costbt_backends.ros2.interfaces import ActionTypes
-
-    return ActionTypes.of(ACTION_TYPE)
 
 
 def _uses_leaves(documents: Sequence[Loaded], ids: frozenset[str]) -> bool:
