@@ -27,6 +27,7 @@ from costbt_dsl.cli.common import (
     print_diagnostics,
 )
 from costbt_dsl.cli.ros2_interface import interface_app
+from costbt_dsl.cli.run import TickMode
 from costbt_dsl.diagnostics import has_errors, sort_key
 
 if TYPE_CHECKING:
@@ -63,6 +64,9 @@ def serve(
             "(without them each goal replaces the last one's trace).",
         ),
     ] = None,
+    tick_mode: Annotated[
+        TickMode, typer.Option("--tick-mode", help="once (default) or exactly-once (BehaviorTree.ROS2's).")
+    ] = TickMode.once,
     feedback_interval: Annotated[
         float,
         typer.Option(
@@ -96,7 +100,8 @@ def serve(
     check_trace_option(trace)
     be = load_backend("ros2")
     factory = backend_factory(be, make_factory(nodes, fmt))
-    request = RunRequest(options=RunOptions(period=period), allow_unknown=allow_unknown, factory=factory)
+    options = RunOptions(tick_mode=tick_mode.value, period=period)
+    request = RunRequest(options=options, allow_unknown=allow_unknown, factory=factory)
     documents = _load_all(trees, sorted(be.leaf_names(request)), allow_unknown, fmt, factory)
     from costbt_backends.ros2.tree_server import TraceTarget, TreeServer
 
@@ -110,6 +115,7 @@ def serve(
             request,
             node_name,
             period=period,
+            tick_mode=tick_mode.value,
             name=action,
             trace=target,
             feedback_interval=feedback_interval,

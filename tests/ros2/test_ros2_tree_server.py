@@ -287,6 +287,8 @@ def test_the_command_serves_until_a_stop_signal_which_aborts_the_running_goal(
     tree.write_text(TREES)
     env = {**os.environ, "PYTHONPATH": f"{REPO}{os.pathsep}{REPO / 'backends'}"}
     command = [sys.executable, "-m", "costbt_dsl.cli", "ros2", "serve", str(tree), "--period", "0.01"]
+    if signum == signal.SIGTERM:
+        command += ["--tick-mode", "exactly-once", "--trace", str(tmp_path / "trace.jsonl")]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     action, _feedback = client
     try:
@@ -310,6 +312,9 @@ def test_the_command_serves_until_a_stop_signal_which_aborts_the_running_goal(
     assert outcome.status == GoalStatus.ABORTED
     assert outcome.result.return_message.startswith(f"Boxing: the server was stopped by {signum.name} at tick ")
     assert robot.server.join(WAIT) and robot.statuses() == ["CANCELED"]
+    if signum == signal.SIGTERM:
+        lines = [json.loads(line) for line in (tmp_path / "trace.jsonl").read_text().splitlines()]
+        assert (lines[0]["tick_mode"], lines[-1]["event"]) == ("exactly-once", "end")
 
 
 def test_a_document_without_trees_is_refused(tmp_path: Path) -> None:

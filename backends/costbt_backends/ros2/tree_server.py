@@ -456,6 +456,8 @@ class _GoalRun:
         try:
             tree = _build(self.served.loaded, link.services, SERVICE, root_bb, observer, server.request.factory)
         except DiagnosticError as exc:
+            if observer is not None:  # the trace still ends with its `end` line
+                observer.on_end(0, IDLE)
             return GoalStatus.ABORTED, "; ".join(render_concise(d) for d in exc.diagnostics)
         if observer is not None:
             tree.ctx.events = observer.on_event
