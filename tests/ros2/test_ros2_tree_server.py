@@ -28,6 +28,7 @@ from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.interfaces import ActionTypes, RosTypes
 from costbt_backends.ros2.tree_server import (
     ACTION_TYPE,
+    CODES,
     TraceTarget,
     TreeServer,
     apply_payload,
@@ -271,7 +272,7 @@ def test_two_documents_with_the_same_tree_id_are_refused(tmp_path: Path) -> None
     with pytest.raises(DiagnosticError) as caught:
         served_trees([_loaded(tmp_path), _loaded(tmp_path, other, "other.xml")])
     (diag,) = caught.value.diagnostics
-    assert (diag.code, diag.span.path.endswith("other.xml"), diag.span.line) == ("ROS201", True, 2)
+    assert (diag.code, diag.span.path.endswith("other.xml"), diag.span.line) == ("ROS301", True, 2)
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
@@ -321,7 +322,11 @@ def test_a_document_without_trees_is_refused(tmp_path: Path) -> None:
     empty = _loaded(tmp_path, '<root BTCPP_format="4">\n  <TreeNodesModel/>\n</root>\n', "empty.xml")
     with pytest.raises(DiagnosticError) as caught:
         served_trees([empty])
-    assert [(d.code, d.span.line) for d in caught.value.diagnostics] == [("ROS202", 1)]
+    assert [(d.code, d.span.line) for d in caught.value.diagnostics] == [("ROS302", 1)]
+
+
+def test_every_code_is_tested_above() -> None:
+    assert set(CODES) == {"ROS301", "ROS302"}
 
 
 def test_the_command_reports_bad_documents_and_exits_1(tmp_path: Path) -> None:

@@ -74,8 +74,8 @@ __all__ = [
 ]
 
 CODES: dict[str, str] = {
-    "ROS201": "two served documents define a tree with the same ID",
-    "ROS202": "a served document has no tree",
+    "ROS301": "two served documents define a tree with the same ID",
+    "ROS302": "a served document has no tree",
 }
 
 #: The action's type.
@@ -111,7 +111,7 @@ def served_trees(documents: Sequence[Loaded]) -> tuple[dict[str, ServedTree], st
     unless it is one definition (a file both include).
 
     Raises:
-        DiagnosticError: ROS201 for a clash (at the second definition), ROS202 for a document without trees.
+        DiagnosticError: ROS301 for a clash (at the second definition), ROS302 for a document without trees.
     """
     trees: dict[str, ServedTree] = {}
     problems = []
@@ -122,7 +122,7 @@ def served_trees(documents: Sequence[Loaded]) -> tuple[dict[str, ServedTree], st
             continue
         tree_map = doc.tree_map()
         if not tree_map:
-            problems.append(error("ROS202", "the document has no tree to serve", doc.span))
+            problems.append(error("ROS302", "the document has no tree to serve", doc.span))
         if index == 0:
             default = loaded.main_tree
         for tree_id, definition in tree_map.items():
@@ -134,7 +134,7 @@ def served_trees(documents: Sequence[Loaded]) -> tuple[dict[str, ServedTree], st
                     where = f"{first.span.path}:{first.span.line}"
                     problems.append(
                         error(
-                            "ROS201",
+                            "ROS301",
                             f"tree '{tree_id}' is also defined at {where}; tree IDs must be unique",
                             definition.span,
                         )
@@ -288,7 +288,7 @@ class TreeServer:
         constructor's keyword arguments.
 
         Raises:
-            DiagnosticError: ROS201/ROS202 (:func:`served_trees`), ``$ROS_DOMAIN_ID`` is invalid (ROS101),
+            DiagnosticError: ROS301/ROS302 (:func:`served_trees`), ``$ROS_DOMAIN_ID`` is invalid (ROS101),
                 or the interface files cannot be read.
             KeyboardInterrupt: Ctrl-C or SIGTERM during the start-up waits, after leaving DDS.
         """
@@ -396,7 +396,12 @@ class TreeServer:
             return
         self._closed = True
         self.stop("the server closed")
-        cancel_all(self.link.client, self.link.services.halt_bound)
+        services = self.link.services
+        every_client = getattr(services, "cancel_all", None)  # every action client's goals, where it has that
+        if callable(every_client):
+            every_client(services.halt_bound)
+        else:
+            cancel_all(self.link.client, services.halt_bound)
         self.link.node.close()
 
 
