@@ -25,6 +25,7 @@ from costbt_dsl.cli.common import (
     load_backend,
     make_factory,
     print_diagnostics,
+    usage_error,
 )
 from costbt_dsl.cli.ros2_interface import interface_app
 from costbt_dsl.cli.run import TickMode
@@ -81,6 +82,10 @@ def serve(
     fmt: Annotated[OutputFormat, typer.Option("--format", help="Diagnostics: text, full or json.")] = (
         OutputFormat.text
     ),
+    ros_arg: Annotated[
+        list[str] | None,
+        typer.Option("--ros-arg", hidden=True, help="One ROS argument (the console script makes these of --ros-args)."),
+    ] = None,
 ) -> None:
     """Serve the documents' trees as the ROS 2 action ~/execute_tree (costbt_interfaces/action/ExecuteTree).
 
@@ -93,15 +98,19 @@ def serve(
         costbt ros2 serve trees/paper/experiment.xml --period 0.02
 
         ros2 action send_goal /costbt/execute_tree costbt_interfaces/action/ExecuteTree "{target_tree: Boxing}"
+
+        costbt ros2 serve mission.xml --ros-args -r __ns:=/robot1     # serves /robot1/costbt/execute_tree
     """
     from costbt_dsl.backend import RunRequest, backend_factory
     from costbt_dsl.runtime.runner import RunOptions
 
     check_trace_option(trace)
+    ros_tokens = _ros_args(ros_arg)
     be = load_backend("ros2")
     factory = backend_factory(be, make_factory(nodes, fmt))
     options = RunOptions(tick_mode=tick_mode.value, period=period)
-    request = RunRequest(options=options, allow_unknown=allow_unknown, factory=factory)
+    extra: dict[str, object] = {"ros_args": ros_tokens} if ros_tokens is not None else {}
+    request = RunRequest(options=options, allow_unknown=allow_unknown, factory=factory, extra=extra)
     documents = _load_all(trees, sorted(be.leaf_names(request)), allow_unknown, fmt, factory)
     from costbt_backends.ros2.tree_server import TraceTarget, TreeServer
 
@@ -155,6 +164,22 @@ def _stop(server: object, exc: KeyboardInterrupt) -> NoReturn:
     if gate is not None:
         gate.reported = True
     raise typer.Exit(exit_code(signum))
+
+
+def _ros_args(tokens: list[str] | None) -> list[str] | None:
+    """The ``--ros-args`` tokens (as ``costbt run`` takes them), checked where the parser exists: exit 2 when wrong."""
+    if tokens is None:
+        return None
+    tokens = [t for t in tokens if t]  # an empty --ros-args block gives one empty token
+    try:
+        from costbt_backends.ros2.ros_args import RosArgsError, parse_ros_args  # type: ignore[import-not-found,unused-ignore]
+    except ModuleNotFoundError:  # the node API without ROS arguments: the backend ignores them
+        return tokens
+    try:
+        parse_ros_args(tokens)
+    except RosArgsError as exc:
+        usage_error(f"--ros-args: {exc}")
+    return tokens
 
 
 def _load_all(

@@ -167,8 +167,9 @@ def test_an_empty_target_runs_the_main_tree_and_failure_aborts(
 
 
 def test_a_tree_that_raises_ends_aborted_with_the_error(
-    tmp_path: Path, types: RosTypes, client: tuple[ActionClient, list[Any]]
+    tmp_path: Path, make_node: MakeNode, types: RosTypes, client: tuple[ActionClient, list[Any]]
 ) -> None:
+    Robot(make_node("robot"), types, hold=False)  # the start-up waits for it: Boxing uses it
     server = _serve(tmp_path)
     action, _feedback = client
     try:
@@ -183,8 +184,9 @@ def test_a_tree_that_raises_ends_aborted_with_the_error(
 
 
 def test_a_stopping_server_rejects_goals(
-    tmp_path: Path, types: RosTypes, client: tuple[ActionClient, list[Any]]
+    tmp_path: Path, make_node: MakeNode, types: RosTypes, client: tuple[ActionClient, list[Any]]
 ) -> None:
+    Robot(make_node("robot"), types, hold=False)  # the start-up waits for it: Boxing uses it
     said: list[str] = []
     server = _serve(tmp_path, say=said.append)
     action, _feedback = client
@@ -248,6 +250,7 @@ def test_cancel_halts_the_tree_and_the_robot_sees_its_goal_canceled(
 def test_the_payload_reaches_the_root_blackboard(
     tmp_path: Path, make_node: MakeNode, types: RosTypes, client: tuple[ActionClient, list[Any]]
 ) -> None:
+    Robot(make_node("robot"), types, hold=False)  # the start-up waits for it: Boxing uses it
     server = _serve(tmp_path)
     action, _feedback = client
     try:
@@ -257,6 +260,36 @@ def test_the_payload_reaches_the_root_blackboard(
     finally:
         server.close()
     assert [o.result.status for o in (good, bad, raw)] == [SUCCESS, FAILURE, SUCCESS]
+
+
+def test_the_action_is_under_the_node_in_its_namespace(tmp_path: Path, make_node: MakeNode, types: RosTypes) -> None:
+    """``--ros-args -r __ns:=/robot1 -r __node:=cell`` moves the action with the node (the ROS-arguments parser)."""
+    pytest.importorskip("costbt_backends.ros2.ros_args", reason="ROS arguments come with the node-names work")
+    request = _request(ros_args=["-r", "__ns:=/robot1", "-r", "__node:=cell"])
+    server = TreeServer.open([_loaded(tmp_path)], request, "costbt", period=0.01)
+    action = ActionClient(make_node("caller"), "/robot1/cell/execute_tree", EXECUTE_TREE)
+    try:
+        assert server.name == "/robot1/cell/execute_tree"
+        outcome = _start(action, types, "Fails").result.result(timeout=WAIT)
+    finally:
+        server.close()
+    assert outcome.result.status == FAILURE
+
+
+def test_trees_without_execute_task_leaves_do_not_wait_for_its_server(tmp_path: Path, domain: int) -> None:
+    """No ExecuteTask server and a one-minute answer bound: the start-up still ends at once."""
+    only_builtins = '<root BTCPP_format="4"><BehaviorTree ID="T"><AlwaysSuccess/></BehaviorTree></root>'
+    opened: list[TreeServer] = []
+    loaded = _loaded(tmp_path, only_builtins, "builtins.xml")
+    thread = threading.Thread(
+        target=lambda: opened.append(TreeServer.open([loaded], _request(answer_timeout=60.0), period=0.01)),
+        daemon=True,
+    )
+    thread.start()
+    thread.join(WAIT)
+    for server in opened:
+        server.close()
+    assert opened and not thread.is_alive()
 
 
 def test_apply_payload() -> None:

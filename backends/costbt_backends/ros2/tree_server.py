@@ -47,7 +47,14 @@ from typing import IO, TYPE_CHECKING, Any, cast
 
 from costbt_backends.ros2.action_common import GoalStatus
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
-from costbt_backends.ros2.backend import Ros2Link, _build, join, stop_goals
+from costbt_backends.ros2.backend import (
+    DEFAULT_DISCOVERY_GRACE,
+    DEFAULT_WORLD_TIMEOUT,
+    Ros2Link,
+    _build,
+    join,
+    stop_goals,
+)
 from costbt_dsl.diagnostics import DiagnosticError, error, render_concise
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.node import NodeRuntimeError
@@ -299,8 +306,12 @@ class TreeServer:
             link.world.tasks = tasks or None  # the world reader hears intentions about every served task
             if _uses_leaves(documents, _TASK_LEAVES):
                 link.settle(request)
-            else:
-                link.settle(replace(request, extra={**request.extra, "answer_timeout": 0.0}))
+            else:  # only the world topics' first samples (Ros2Link.settle without the ExecuteTask server)
+                extra = request.extra
+                link.world.settle(
+                    float(extra.get("discovery_grace", DEFAULT_DISCOVERY_GRACE)),  # type: ignore[arg-type]
+                    float(extra.get("world_timeout", DEFAULT_WORLD_TIMEOUT)),  # type: ignore[arg-type]
+                )
             return cls(link, trees, default, request, **options)
         except BaseException:
             link.node.close()
