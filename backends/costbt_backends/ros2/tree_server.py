@@ -18,8 +18,9 @@ the first tick, any other non-empty text becomes the entry ``payload``.
 * Each accepted goal builds a fresh tree (a fresh root blackboard) with the ros2 backend's leaves
   and node types (:func:`~costbt_backends.ros2.backend._build`), joined through the backend's
   :func:`~costbt_backends.ros2.backend.join` (the ExecuteTask client, the world reader, the cost
-  model's world feed before every tick), and ticks it on the wall clock every ``period`` seconds (a
-  tick that runs long is followed at once by the next) until it ends.
+  model's world feed before every tick), and ticks it every ``period`` wall seconds (a tick that
+  runs long is followed at once by the next) until it ends. The tree's own clock (its timers,
+  ``Sleep``, ``Timeout``) is the link's: ``/clock`` under ``use_sim_time``, else the wall clock.
 * Feedback (the tick, the running leaves' paths, one line for people) is published at most once
   per tick: on the first tick, when the running leaves change, and at least every
   ``feedback_interval`` seconds while the tree runs.
@@ -470,7 +471,10 @@ class _GoalRun:
         root_bb = Blackboard()
         keys = apply_payload(root_bb, str(self.handle.goal.payload))
         try:
-            tree = _build(self.served.loaded, link.services, SERVICE, root_bb, observer, server.request.factory)
+            build: Any = _build
+            args = [self.served.loaded, link.services, SERVICE, root_bb, observer, server.request.factory]
+            clock = getattr(link, "clock", None)  # /clock under use_sim_time, where the link has one
+            tree = build(*args, clock) if clock is not None else build(*args)
         except DiagnosticError as exc:
             if observer is not None:  # the trace still ends with its `end` line
                 observer.on_end(0, IDLE)
