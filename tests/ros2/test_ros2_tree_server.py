@@ -358,8 +358,16 @@ def test_a_document_without_trees_is_refused(tmp_path: Path) -> None:
     assert [(d.code, d.span.line) for d in caught.value.diagnostics] == [("ROS302", 1)]
 
 
+def test_an_action_name_that_is_no_ros_name_is_refused(tmp_path: Path, domain: int) -> None:
+    with pytest.raises(DiagnosticError) as caught:
+        _serve(tmp_path, name="/costbt/execute tree")
+    (diag,) = caught.value.diagnostics
+    assert (diag.code, diag.span.path) == ("ROS303", "--action")
+    assert diag.message.startswith("action name '/costbt/execute tree': ")
+
+
 def test_every_code_is_tested_above() -> None:
-    assert set(CODES) == {"ROS301", "ROS302"}
+    assert set(CODES) == {"ROS301", "ROS302", "ROS303"}
 
 
 def test_the_command_reports_bad_documents_and_exits_1(tmp_path: Path) -> None:

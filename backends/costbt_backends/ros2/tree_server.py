@@ -56,7 +56,7 @@ from costbt_backends.ros2.backend import (
     join,
     stop_goals,
 )
-from costbt_dsl.diagnostics import DiagnosticError, error, render_concise
+from costbt_dsl.diagnostics import DiagnosticError, SourceSpan, error, render_concise
 from costbt_dsl.runtime.blackboard import Blackboard
 from costbt_dsl.runtime.node import NodeRuntimeError
 from costbt_dsl.runtime.runner import RunObserver, halt_tree, root_tick, stop_after_error
@@ -84,6 +84,7 @@ __all__ = [
 CODES: dict[str, str] = {
     "ROS301": "two served documents define a tree with the same ID",
     "ROS302": "a served document has no tree",
+    "ROS303": "the action's name is not a valid ROS name",
 }
 
 #: The action's type.
@@ -296,7 +297,8 @@ class TreeServer:
         constructor's keyword arguments.
 
         Raises:
-            DiagnosticError: ROS301/ROS302 (:func:`served_trees`), ``$ROS_DOMAIN_ID`` is invalid (ROS101),
+            DiagnosticError: ROS301/ROS302 (:func:`served_trees`), ROS303 (the action's name is not a
+                ROS name), ``$ROS_DOMAIN_ID`` is invalid (ROS101),
                 or the interface files cannot be read.
             KeyboardInterrupt: Ctrl-C or SIGTERM during the start-up waits, after leaving DDS.
         """
@@ -313,7 +315,12 @@ class TreeServer:
                     float(extra.get("discovery_grace", DEFAULT_DISCOVERY_GRACE)),  # type: ignore[arg-type]
                     float(extra.get("world_timeout", DEFAULT_WORLD_TIMEOUT)),  # type: ignore[arg-type]
                 )
-            return cls(link, trees, default, request, **options)
+            try:
+                return cls(link, trees, default, request, **options)
+            except ValueError as exc:  # the name (--action, --node-name) is not a ROS name
+                name = str(options.get("name", DEFAULT_ACTION))
+                problem = error("ROS303", f"action name {name!r}: {exc}", SourceSpan("--action", 1, 1))
+                raise DiagnosticError([problem]) from None
         except BaseException:
             link.node.close()
             raise
