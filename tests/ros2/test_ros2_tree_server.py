@@ -251,7 +251,8 @@ def test_the_payload_reaches_the_root_blackboard(
     tmp_path: Path, make_node: MakeNode, types: RosTypes, client: tuple[ActionClient, list[Any]]
 ) -> None:
     Robot(make_node("robot"), types, hold=False)  # the start-up waits for it: Boxing uses it
-    server = _serve(tmp_path)
+    trace = tmp_path / "trace.jsonl"  # no {n}: each goal's trace replaces the last one's
+    server = _serve(tmp_path, trace=TraceTarget(str(trace)))
     action, _feedback = client
     try:
         good = _start(action, types, "Check", json.dumps({"speed": 3, "mode": "fast"})).result.result(timeout=WAIT)
@@ -260,6 +261,9 @@ def test_the_payload_reaches_the_root_blackboard(
     finally:
         server.close()
     assert [o.result.status for o in (good, bad, raw)] == [SUCCESS, FAILURE, SUCCESS]
+    events = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert [e["tree"] for e in events if e["event"] == "start"] == ["Raw"]
+    assert {"payload": "hello"}.items() <= events[-2]["values"].items()  # the blackboard after the tick
 
 
 def test_the_action_is_under_the_node_in_its_namespace(tmp_path: Path, make_node: MakeNode, types: RosTypes) -> None:
