@@ -147,7 +147,7 @@ def test_a_goal_runs_the_tree_to_success_with_feedback(
     assert wait_until(lambda: feedback[-1].running_node == "")
     running = {f.running_node for f in feedback if f.running_node}
     assert running == {f.running_nodes[0] for f in feedback if f.running_nodes}
-    assert any(path.endswith("PickAndPlace::2") or "box gear1" in path for path in running), running
+    assert "box gear1" in running and running <= {"box gear1", "box gear2"}, running  # a named node's path: its name
     assert [f.tick for f in feedback] == sorted(f.tick for f in feedback)
 
 
