@@ -103,8 +103,13 @@ def type_problem(kind: str, type_text: str) -> str | None:
         return f"has the type name '{parts[-1]}' (CamelCase: a capital letter first, letters and digits)"
     if len(parts) == 3 and parts[1] != folder:
         article = "an" if kind[:1] in "aeiou" else "a"
-        return f"is a '{parts[1]}' type; {article} {kind} leaf needs a '{folder}' type ({want})"
+        return f"is a '{parts[1]}' type; {article} {kind} leaf needs {_quoted_article(folder)} type ({want})"
     return None
+
+
+def _quoted_article(word: str) -> str:
+    """``an 'action'``, ``a 'srv'``, ``a 'msg'``."""
+    return f"{'an' if word[:1] in 'aeiou' else 'a'} '{word}'"
 
 
 def field_path_problem(path: str) -> str | None:
@@ -279,6 +284,9 @@ def check_ros_types(document: Document, extra_interfaces: Sequence[str] = ()) ->
     except ModuleNotFoundError:
         return []
     settings = _settings_of(document)
+    if settings is not None and settings.distro is not None and settings.distro not in DISTROS:
+        # Reported by check_ros (ROS108); the types are read for the default distribution meanwhile.
+        settings = RosSettings(settings.interfaces, None, settings.span, settings.field_spans)
     if extra_interfaces:
         base = settings or RosSettings()
         # Extra folders are given on the command line: absolute, so the base directory does not move them.
