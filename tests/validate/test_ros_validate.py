@@ -373,3 +373,21 @@ def test_settings_of_an_include_are_relative_to_the_include(tmp_path: Path, monk
     assert load(main).ok
     assert seen and seen[0] is not None
     assert seen[0].interfaces == (str(tmp_path / "lib" / "msgs"),) and seen[0].distro == "humble"
+
+
+def test_the_type_checks_get_no_distro_the_core_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    seen: list[RosSettings | None] = []
+    module = types.ModuleType(TYPE_CHECKS_MODULE)
+    module.check_types = lambda leaves, settings, base_dir: seen.append(settings) or []  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, TYPE_CHECKS_MODULE, module)
+    path = _write(tmp_path, "d.cbt", 'ros interfaces { distro = iron }\nros publisher P "/p" std_msgs/msg/String {}\n')
+    assert [d.code for d in load(path).diagnostics] == ["ROS108"]
+    assert seen[0] is not None and seen[0].distro is None
+
+
+def test_the_example_passes_the_real_type_checks() -> None:
+    """With the ros2 backend's type checks installed (after the merge), the example is still clean."""
+    pytest.importorskip(TYPE_CHECKS_MODULE)
+    for suffix in (".xml", ".yaml", ".cbt"):
+        loaded = load(str(EXAMPLE.with_suffix(suffix)))
+        assert loaded.ok and loaded.diagnostics == [], loaded.diagnostics
