@@ -119,9 +119,11 @@ def make_context(
     documents = tuple(document.all_documents())
     walks = tuple(tree_walk(tree) for doc in documents for tree in doc.trees)
     models = document.model_list()
-    known = catalogue.with_document(models, document.ros_leaf_list())
-    known_specs = dict(known.items())
     trees = document.tree_map()
+    # A declared leaf with a tree's ID is not a node type (check_ros reports it, ROS104, once).
+    leaves = [leaf for leaf in document.ros_leaf_list() if leaf.id not in trees]
+    known = catalogue.with_document(models, leaves)
+    known_specs = dict(known.items())
     uses = unknown_uses((n for w in walks for n in w.nodes), trees, known_specs)
     silent = uses.named(known_leaves) if known_leaves else set()
     permissive = uses.permissive_specs(known, None if allow_unknown else silent)

@@ -391,3 +391,8 @@ def test_the_example_passes_the_real_type_checks() -> None:
     for suffix in (".xml", ".yaml", ".cbt"):
         loaded = load(str(EXAMPLE.with_suffix(suffix)))
         assert loaded.ok and loaded.diagnostics == [], loaded.diagnostics
+
+
+def test_a_leaf_with_a_trees_id_is_reported_once(tmp_path: Path, no_type_checks: None) -> None:
+    path = _write(tmp_path, "t.cbt", 'root BTCPP_format="4"\ntree T { AlwaysSuccess }\nros action T "t" p/A {}\n')
+    assert [(d.code, d.span.line) for d in load(path).diagnostics] == [("ROS104", 3)]

@@ -14,9 +14,9 @@ What the reader keeps, the writer gives back: ``main_tree_to_execute`` and the o
 attributes, each node's element syntax (``<Sequence>`` or ``<Control ID="Sequence">``) and tag, the
 attributes in source order (``ID`` and ``name`` first), comments before ``<root>`` (after the XML
 declaration), before elements and after the last child, ``<TreeNodesModel>``, ``<include>`` and the
-``costbt:`` extension elements (Tasks, CostModel, WeightSchedule, with the ``xmlns:costbt``
-declaration). Reading the output again gives the same IR, spans aside. Formatting (indentation,
-quotes, line breaks inside tags) is the writer's own.
+``costbt:`` extension elements (Tasks, CostModel, WeightSchedule, RosInterfaces, RosNodes, with the
+``xmlns:costbt`` declaration). Reading the output again gives the same IR, spans aside. Formatting
+(indentation, quotes, line breaks inside tags) is the writer's own.
 """
 
 from __future__ import annotations
