@@ -509,8 +509,15 @@ class Catalogue(Mapping[str, NodeSpec]):
         return self.with_specs(extra)
 
     def with_ros_leaves(self, leaves: Iterable[RosLeaf]) -> Catalogue:
-        """A new catalogue with the declared ROS leaves added; existing types are never replaced."""
-        extra = [spec_from_ros_leaf(leaf) for leaf in leaves if leaf.id not in self._specs]
+        """A new catalogue with the declared ROS leaves added.
+
+        Existing types are never replaced, but a backend's own leaf gives way to a declared leaf of
+        its ID (as it gives way to a tree).
+        """
+        specs = self._specs
+        extra = [
+            spec_from_ros_leaf(leaf) for leaf in leaves if leaf.id not in specs or specs[leaf.id].origin == "backend"
+        ]
         return self.with_specs(extra) if extra else self
 
     def with_document(self, models: Iterable[NodeModel], leaves: Iterable[RosLeaf]) -> Catalogue:

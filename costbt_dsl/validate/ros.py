@@ -188,7 +188,7 @@ class _Checker:
             return
         first[leaf.id] = leaf
         given = self.ctx.given
-        if given is not None and leaf.id in given:
+        if given is not None and leaf.id in given and given[leaf.id].origin != "backend":
             spec = given[leaf.id]
             what = "a built-in node" if spec.origin in ("builtin", "costbt") else f"a node type ({spec.origin})"
             self.report("ROS104", f"ROS leaf '{leaf.id}' has the ID of {what}; choose another ID", span)

@@ -396,3 +396,13 @@ def test_the_example_passes_the_real_type_checks() -> None:
 def test_a_leaf_with_a_trees_id_is_reported_once(tmp_path: Path, no_type_checks: None) -> None:
     path = _write(tmp_path, "t.cbt", 'root BTCPP_format="4"\ntree T { AlwaysSuccess }\nros action T "t" p/A {}\n')
     assert [(d.code, d.span.line) for d in load(path).diagnostics] == [("ROS104", 3)]
+
+
+def test_a_backends_leaf_gives_way_to_a_declared_leaf(tmp_path: Path, no_type_checks: None) -> None:
+    from costbt_dsl.ir.catalogue import NodeSpec
+
+    backend = Catalogue.builtin().with_specs([NodeSpec("MoveTo", "action", (), 0, 0, origin="backend")])
+    path = _write(tmp_path, "m.cbt", 'tree T { MoveTo x="1" }\nros action MoveTo "move" p/A { in x = a }\n')
+    loaded = load(path, catalogue=backend)
+    assert loaded.ok and loaded.diagnostics == [], loaded.diagnostics
+    assert loaded.catalogue["MoveTo"].port("action_name") is not None
