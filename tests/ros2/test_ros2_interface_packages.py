@@ -158,3 +158,18 @@ def test_every_store_message_has_a_default_that_serializes(distro: str) -> None:
         message = types.default(name)
         data = types.store.serialize_cdr(message, name)
         assert types.store.deserialize_cdr(data, name).__msgtype__ == name
+
+
+def test_std_srvs_come_with_costbt_and_a_workspace_overrides_them(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    types = load_types()
+    assert [f.name for f in types.fields(types.service("std_srvs/srv/Trigger").response)] == ["success", "message"]
+    assert [f.name for f in types.fields(types.service("std_srvs/SetBool").request)] == ["data"]
+    assert types.service("std_srvs/srv/Empty").request == "std_srvs/srv/Empty_Request"
+    share = tmp_path / "install" / "share"
+    _package(share, "std_srvs", {"srv/Trigger.srv": "---\nbool success\nstring message\nint32 extra\n"})
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path / "install"))
+    overridden = load_types()
+    assert [f.name for f in overridden.fields("std_srvs/srv/Trigger_Response")] == ["success", "message", "extra"]

@@ -51,6 +51,7 @@ __all__ = [
     "find_packages",
     "package_definitions",
     "scan_package",
+    "standard_packages",
 ]
 
 #: Folders of interface packages costbt reads besides the ones given (os.pathsep-separated).
@@ -164,6 +165,23 @@ def scan_package(root: Traversable, fallback_name: str, problems: list[Diagnosti
                     stem = entry.name[: -len(kind) - 1]
                     files.append(InterfaceFile(kind, f"{kind}/{entry.name}", f"{name}/{kind}/{stem}"))
     return PackageSource(name, root, tuple(files))
+
+
+#: costbt's copies of standard ROS 2 interface packages that rosbags' stores lack (services: std_srvs).
+STANDARD_PACKAGE = "costbt_backends.ros2.standard"
+
+
+def standard_packages(problems: list[Diagnostic]) -> dict[str, PackageSource]:
+    """The standard packages shipped with costbt (:data:`STANDARD_PACKAGE`): std_srvs' Empty, Trigger, SetBool."""
+    from importlib import resources
+
+    root = resources.files(STANDARD_PACKAGE)
+    found: dict[str, PackageSource] = {}
+    for child in sorted(root.iterdir(), key=lambda c: c.name):
+        if child.is_dir() and _is_package(child):
+            package = scan_package(child, child.name, problems)
+            found[package.name] = package
+    return found
 
 
 def env_folders() -> list[Path]:

@@ -6,7 +6,8 @@ other type, services and actions included, comes from interface packages read at
 ``costbt_backends.interfaces``, or the folder ``$COSTBT_INTERFACES_DIR``, e.g. ``$(ros2 pkg prefix
 costbt_interfaces)/share/costbt_interfaces``), the folders given to :func:`load_types`, the folders
 of ``$COSTBT_INTERFACE_PATH``, and ``share/`` of every prefix of ``$AMENT_PREFIX_PATH`` when a ROS
-workspace is sourced. ``costbt_interfaces`` is one package among them; it and the folders given are
+workspace is sourced, and costbt's copy of ``std_srvs`` (Empty, Trigger, SetBool), which a
+sourced workspace's overrides. ``costbt_interfaces`` is one package among them; it and the folders given are
 read at once (so their errors show at start), the others when a type of theirs is first asked for.
 
 Type names are rosidl's: ``pkg/msg/M``, ``pkg/srv/S`` (its ``S_Request`` / ``S_Response``),
@@ -45,6 +46,7 @@ from costbt_backends.ros2.interface_files import (
     package_definitions,
     scan_package,
     service_definitions,
+    standard_packages,
 )
 from costbt_dsl.diagnostics import Diagnostic, DiagnosticError, SourceSpan, error
 
@@ -675,6 +677,8 @@ def load_types(root: Traversable | None = None, distro: str = "humble", paths: S
         raise DiagnosticError(problems)
     found = {own.name: own, **{n: p for n, p in given.items() if n != own.name}}
     for name, package in find_packages([*env_folders(), *ament_folders()], [], missing_ok=True).items():
+        found.setdefault(name, package)
+    for name, package in standard_packages([]).items():  # a workspace's own std_srvs wins
         found.setdefault(name, package)
     types = RosTypes(store, distro, found)
     cancel: dict[str, Definition] = {}
