@@ -12,11 +12,27 @@ Modules, bottom up (see docs/ros2.md for the user's side):
   :mod:`~costbt_backends.ros2.action_client`: ROS 2 actions on top.
 - :mod:`~costbt_backends.ros2.goal_tracker`: one action leaf's goal as RUNNING / SUCCESS / FAILURE.
 - :mod:`~costbt_backends.ros2.world`: the world state from the human and robot topics.
+- :mod:`~costbt_backends.ros2.ros_nodes`: leaves for any ROS interface (``RosActionNode``,
+  ``RosServiceNode``, ``RosTopicPubNode``, ``RosTopicSubNode``); :mod:`~costbt_backends.ros2.declared`
+  builds them from a document's declarations; :mod:`~costbt_backends.ros2.fields` maps ports to fields.
 
 Nothing here is imported by ``costbt_backends`` or the core at import time; cyclonedds and rosbags
 come with the ``[ros2]`` extra.
 """
 
+from typing import Any
+
 from costbt_backends.ros2.backend import Ros2Backend
 
-__all__ = ["Ros2Backend"]
+__all__ = ["Ros2Backend", "RosActionNode", "RosServiceNode", "RosTopicPubNode", "RosTopicSubNode"]
+
+_ROS_NODES = ("RosActionNode", "RosServiceNode", "RosTopicPubNode", "RosTopicSubNode")
+
+
+def __getattr__(name: str) -> Any:
+    """The leaf base classes of :mod:`~costbt_backends.ros2.ros_nodes`, imported on first use."""
+    if name in _ROS_NODES:
+        from costbt_backends.ros2 import ros_nodes
+
+        return getattr(ros_nodes, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

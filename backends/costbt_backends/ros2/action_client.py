@@ -107,13 +107,15 @@ class ActionClient:
         services = (self._send_goal, self._get_result, self._cancel)
         return all(s.wait_for_service(timeout, stop) for s in services) and self.is_ready()
 
-    def send_goal_async(self, goal: Any) -> Future[ClientGoalHandle]:
+    def send_goal_async(self, goal: Any, goal_id: bytes | None = None) -> Future[ClientGoalHandle]:
         """Send ``goal`` (an ``<A>_Goal`` message); resolves to its handle once the server answers.
 
-        The future does not time out on its own: wait on it with a timeout.
+        ``goal_id``: the goal's UUID (16 bytes; default a fresh one), so a caller can route the
+        feedback that may come before the answer. The future does not time out on its own: wait on
+        it with a timeout.
         """
         types = self.node.types
-        goal_id = new_goal_id()
+        goal_id = goal_id if goal_id is not None else new_goal_id()
         request = types.message(self.action.send_goal_request, goal_id=uuid_message(types, goal_id), goal=goal)
         handle_future: Future[ClientGoalHandle] = Future()
         handle_future.set_running_or_notify_cancel()

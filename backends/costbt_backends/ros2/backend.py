@@ -56,7 +56,17 @@ if TYPE_CHECKING:
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
 
-__all__ = ["CODES", "DEFAULT_ACTION", "Ros2Backend", "Ros2Link", "join", "run_options", "stop_goals"]
+__all__ = [
+    "CODES",
+    "DEFAULT_ACTION",
+    "Ros2Backend",
+    "Ros2Link",
+    "document_types",
+    "join",
+    "ros_leaves",
+    "run_options",
+    "stop_goals",
+]
 
 CODES: dict[str, str] = {
     "ROS101": "ROS_DOMAIN_ID is not an integer in 0..232",
@@ -113,7 +123,6 @@ class Ros2Backend:
                 (``interrupted``; :func:`costbt_dsl.runtime.runner.run`).
         """
         from costbt_backends.ros2.feed import apply_scenario
-        from costbt_backends.ros2.goal_tracker import cancel_all
         from costbt_backends.ros2.leaves import SERVICE
 
         options = run_options(request)
@@ -121,9 +130,10 @@ class Ros2Backend:
         link = join(loaded, request, "costbt")
         tree: Any = None
         try:
-            link.settle(request)
             root_bb = Blackboard()
+            # built first: the leaves' subscriptions and clients discover their peers during the waits
             tree = _build(loaded, link.services, SERVICE, root_bb, observer, request.factory)
+            link.settle(request, wait_for_robot=_uses_execute_task(tree))
             feed = link.feed(tree, root_bb, loaded, scenario, request)
             clock = tree.clock
             period = options.period
@@ -138,7 +148,7 @@ class Ros2Backend:
         finally:  # however the run ended (ticks used up, halted, interrupted, failed): stop the robot
             with holding_signals():  # a second Ctrl-C must not leave a goal running
                 stop_goals(tree, link.services.halt_bound)
-                cancel_all(link.client, link.services.halt_bound)
+                link.services.cancel_all(link.services.halt_bound)
                 link.services.failures.summary()
                 link.node.close()
 
@@ -164,10 +174,14 @@ class Ros2Link:
         timeout = float(request.extra.get("input_timeout", DEFAULT_INPUT_TIMEOUT))  # type: ignore[arg-type]
         return WorldFeed(self.world, self.services, root_bb, tree, loaded, scenario, timeout)
 
-    def settle(self, request: RunRequest) -> None:
-        """Wait, boundedly, for the action server and the world topics' first samples (the module docstring)."""
+    def settle(self, request: RunRequest, wait_for_robot: bool = True) -> None:
+        """Wait, boundedly, for the action server and the world topics' first samples (the module docstring).
+
+        ``wait_for_robot`` False: the tree has no ExecuteTask leaf, so its server is not waited for.
+        """
         extra = request.extra
-        self.client.wait_for_server(self.services.answer_timeout)
+        if wait_for_robot:
+            self.client.wait_for_server(self.services.answer_timeout)
         self.world.settle(
             float(extra.get("discovery_grace", DEFAULT_DISCOVERY_GRACE)),  # type: ignore[arg-type]
             float(extra.get("world_timeout", DEFAULT_WORLD_TIMEOUT)),  # type: ignore[arg-type]
@@ -196,7 +210,7 @@ def join(loaded: Loaded, request: RunRequest, node_name: str) -> Ros2Link:
     doc = loaded.document
     tasks = {t.id for t in doc.task_list()} if doc is not None else set()
     extra = request.extra
-    node = Ros2Node(node_name, domain_id=domain_id)
+    node = Ros2Node(node_name, domain_id=domain_id, types=document_types(loaded))
     try:
         client = ActionClient(node, str(extra.get("action", DEFAULT_ACTION)), node.types.execute_task)
         world = WorldState(node, tasks or None)
@@ -216,13 +230,50 @@ def stop_goals(tree: Any, bound: float) -> None:
 
     Unlike a halt it reports nothing: it is what ends a run whose root was still RUNNING (the ticks
     ran out) without leaving the robot working; a goal not yet answered is waited for, then canceled.
+    The ExecuteTask leaves wait up to ``bound``, the leaves for any action up to their ``cancel_timeout``.
     """
+    from costbt_backends.ros2.goal_tracker import GoalTracker
     from costbt_backends.ros2.leaves import ExecuteTaskNode
+    from costbt_backends.ros2.ros_nodes import RosActionNode
 
     for node in getattr(tree, "nodes", ()):
-        tracker = getattr(node, "tracker", None) if isinstance(node, ExecuteTaskNode) else None
-        if tracker is not None:
+        tracker = getattr(node, "tracker", None)
+        if not isinstance(tracker, GoalTracker):
+            continue
+        if isinstance(node, RosActionNode):
+            tracker.halt(node.cancel_timeout)
+        elif isinstance(node, ExecuteTaskNode):
             tracker.halt(bound)
+
+
+def _uses_execute_task(tree: Any) -> bool:
+    """Whether ``tree`` has an ExecuteTask leaf (whose server the run waits for before the first tick)."""
+    from costbt_backends.ros2.leaves import ExecuteTaskNode
+
+    return any(isinstance(node, ExecuteTaskNode) for node in getattr(tree, "nodes", ()))
+
+
+def ros_leaves(loaded: Loaded) -> list[Any]:
+    """The ROS leaves declared in the loaded document and its includes (none before the IR has them)."""
+    doc = loaded.document
+    method = getattr(doc, "ros_leaf_list", None)
+    return list(method()) if callable(method) else []
+
+
+def document_types(loaded: Loaded) -> Any:
+    """The interface types of the document's ROS settings (folders relative to the document), else the default.
+
+    Raises:
+        DiagnosticError: the interface files cannot be read.
+    """
+    import os
+
+    from costbt_backends.ros2.declared import types_for
+
+    doc = loaded.document
+    settings = getattr(doc, "ros_settings", None) if doc is not None else None
+    base = os.path.dirname(os.path.abspath(doc.path)) if doc is not None and doc.path else "."
+    return types_for(settings, base)
 
 
 def run_options(request: RunRequest) -> RunOptions:
@@ -266,10 +317,12 @@ def _build(
     observer: RunObserver | None,
     factory: Factory | None = None,
 ) -> Any:
-    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only), on the wall clock."""
+    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only) and the document's declared ROS leaves."""
+    from costbt_backends.ros2.declared import with_declared
     from costbt_dsl.backend import backend_factory
 
     nodes = factory if factory is not None else backend_factory(Ros2Backend())
+    nodes = with_declared(nodes, ros_leaves(loaded))
     return nodes.build(
         loaded,
         clock=WallClock(),

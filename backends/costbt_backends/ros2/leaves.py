@@ -27,14 +27,17 @@ import threading
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from costbt_backends.ros2.action_client import ActionClient
-from costbt_backends.ros2.goal_tracker import GoalTracker, Verdict
+from costbt_backends.ros2.goal_tracker import GoalTracker, Verdict, cancel_all
 from costbt_backends.ros2.world import WorldSnapshot
 from costbt_dsl import ConditionNode, InputPort, StatefulActionNode, TreeNode
 from costbt_dsl.compile.build import leaf_service, required_port
 from costbt_dsl.runtime import status as st
+
+if TYPE_CHECKING:
+    from costbt_backends.ros2.ros_nodes import RosEndpoints
 
 __all__ = ["LEAVES", "NODE_TYPES", "SERVICE", "GoalFailures", "Ros2Services"]
 
@@ -83,13 +86,33 @@ class GoalFailures:
 
 @dataclass
 class Ros2Services:
-    """What the leaves share: the action client, the timeouts, the world as of this tick, the failure log."""
+    """What the leaves share: the action client, the timeouts, the world as of this tick, the failure log.
+
+    :meth:`endpoints` holds the clients, publishers and subscriptions of the leaves for any ROS
+    interface (:mod:`~costbt_backends.ros2.ros_nodes`), made on the action client's node.
+    """
 
     client: ActionClient
     answer_timeout: float
     halt_bound: float
     world: WorldSnapshot = field(default_factory=WorldSnapshot)
     failures: GoalFailures = field(default_factory=GoalFailures)
+    _endpoints: RosEndpoints | None = field(default=None, repr=False)
+
+    def endpoints(self) -> RosEndpoints:
+        """The run's :class:`~costbt_backends.ros2.ros_nodes.RosEndpoints` (made on first use)."""
+        if self._endpoints is None:
+            from costbt_backends.ros2.ros_nodes import RosEndpoints
+
+            self._endpoints = RosEndpoints(self.client.node)
+        return self._endpoints
+
+    def cancel_all(self, bound: float) -> list[bytes]:
+        """Cancel every goal still running, on the ExecuteTask client and every other action client."""
+        missed = cancel_all(self.client, bound)
+        if self._endpoints is not None:
+            missed.extend(self._endpoints.cancel_all(bound))
+        return missed
 
 
 def _services(node: TreeNode) -> Ros2Services:

@@ -22,10 +22,13 @@ __all__ = [
     "DEFAULT",
     "SENSOR_DATA",
     "SERVER_LEASE",
+    "PROFILES",
     "SERVICES",
+    "TRANSIENT_LOCAL",
     "Durability",
     "Profile",
     "Reliability",
+    "profile",
 ]
 
 #: Cyclone's "infinite" duration (``DDS_INFINITY``) and "unlimited" length.
@@ -109,3 +112,20 @@ SENSOR_DATA = Profile(depth=5, reliability=Reliability.BEST_EFFORT)
 SERVICES = Profile(depth=10)
 #: rcl_action_qos_profile_status_default: reliable, transient local, keep last 1 (action status).
 ACTION_STATUS = Profile(depth=1, durability=Durability.TRANSIENT_LOCAL)
+#: A latched topic: reliable, transient local, keep last 1 (a late subscriber gets the last message).
+TRANSIENT_LOCAL = Profile(depth=1, durability=Durability.TRANSIENT_LOCAL)
+
+#: The profiles a ROS leaf's ``qos`` option names.
+PROFILES: dict[str, Profile] = {"default": DEFAULT, "sensor_data": SENSOR_DATA, "transient_local": TRANSIENT_LOCAL}
+
+
+def profile(name: str) -> Profile:
+    """The profile ``name`` (a key of :data:`PROFILES`).
+
+    Raises:
+        ValueError: no such profile (the message lists them).
+    """
+    found = PROFILES.get(name)
+    if found is None:
+        raise ValueError(f"unknown QoS profile {name!r} (one of {', '.join(PROFILES)})")
+    return found
