@@ -1,0 +1,3 @@
+bool ok
+float64[3] gains
+string[] names
