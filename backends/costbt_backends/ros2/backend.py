@@ -317,7 +317,7 @@ def _build(
     observer: RunObserver | None,
     factory: Factory | None = None,
 ) -> Any:
-    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves only) and the document's declared ROS leaves."""
+    """The runtime tree with ``factory``'s nodes (default: the ros2 leaves) and the document's declared ROS leaves."""
     from costbt_backends.ros2.declared import with_declared
     from costbt_dsl.backend import backend_factory
 

@@ -393,7 +393,10 @@ def _check_mapping(types: RosTypes, leaf: RosLeaf, mapping: RosPortMap, section:
             fx.convert(mapping.default, info)
         except ValueError as exc:
             dwhere = _span(mapping.field_spans, "default", mapping.span, leaf.span)
-            message = f"'{leaf.id}': the default {mapping.default!r} of port '{mapping.port}' does not fit {mapping.field} ({info.ros_type_text}): {exc}"
+            message = (
+                f"'{leaf.id}': the default {mapping.default!r} of port '{mapping.port}' does not fit "
+                f"{mapping.field} ({info.ros_type_text}): {exc}"
+            )
             out.append(error("ROS204", message, dwhere))
     return out
 

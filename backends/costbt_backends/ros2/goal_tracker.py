@@ -52,7 +52,7 @@ Judge = Callable[[GoalOutcome], Verdict]
 
 
 def judge_execute_task(outcome: GoalOutcome) -> Verdict:
-    """ExecuteTask's reading of an outcome: SUCCEEDED with ``success`` true is SUCCESS, with the result's ``message``."""
+    """ExecuteTask's reading of an outcome: SUCCEEDED with ``success`` true is SUCCESS (with the ``message``)."""
     message = str(getattr(outcome.result, "message", ""))
     if outcome.status == GoalStatus.SUCCEEDED:
         if bool(getattr(outcome.result, "success", True)):

@@ -342,7 +342,8 @@ class RosActionNode(_RosLeaf, StatefulActionNode):
         client, router = self._client(self._ros_name())
         goal = client.node.types.default(client.action.goal)
         if not self.set_goal(goal):
-            return self._report(self._failure(f"{client.names.name}: set_goal() refused to send the goal"))
+            reason = self.reason or f"{client.names.name}: set_goal() refused to send the goal"
+            return self._report(self._failure(reason), reason)
         tracker = GoalTracker(
             client,
             self.accept_timeout,
@@ -448,7 +449,8 @@ class RosServiceNode(_RosLeaf, StatefulActionNode):
         self._client_now = client
         request = self.endpoints.node.types.default(client.request_type)
         if not self.set_request(request):
-            return self._report(self._failure(f"{client.name}: set_request() refused to send the request"))
+            reason = self.reason or f"{client.name}: set_request() refused to send the request"
+            return self._report(self._failure(reason), reason)
         self._request = request
         self._call = None
         self._started = time.monotonic()
