@@ -234,7 +234,7 @@ def test_a_server_killed_mid_goal_is_a_failure_within_the_lease(runner: MakeRunn
         assert proc.stdout is not None
         assert proc.stdout.readline().strip() == "ready"
         r = runner(_factory(Fibonacci), tree('<Fibonacci order="3"/>'))
-        assert wait_until(lambda: r.step() == RUNNING and bool(proc.stdout) and True)
+        assert r.step() == RUNNING
         assert proc.stdout.readline().strip() == "running"
         proc.kill()
         proc.wait(WAIT)
