@@ -240,10 +240,10 @@ def stop_goals(tree: Any, bound: float) -> None:
         tracker = getattr(node, "tracker", None)
         if not isinstance(tracker, GoalTracker):
             continue
-        if isinstance(node, RosActionNode):
-            tracker.halt(node.cancel_timeout)
-        elif isinstance(node, ExecuteTaskNode):
+        if isinstance(node, ExecuteTaskNode):
             tracker.halt(bound)
+        elif isinstance(node, RosActionNode):
+            tracker.halt(node.cancel_bound())
 
 
 def _uses_execute_task(tree: Any) -> bool:

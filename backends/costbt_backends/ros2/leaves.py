@@ -25,19 +25,22 @@ from __future__ import annotations
 import sys
 import threading
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from costbt_backends.ros2.action_client import ActionClient
-from costbt_backends.ros2.goal_tracker import GoalTracker, Verdict, cancel_all
+from costbt_backends.ros2.action_client import ActionClient, GoalOutcome
+from costbt_backends.ros2.action_common import GoalStatus
+from costbt_backends.ros2.goal_tracker import cancel_all, judge_execute_task
+from costbt_backends.ros2.ros_nodes import FeedbackRouter, RosActionNode
 from costbt_backends.ros2.world import WorldSnapshot
-from costbt_dsl import ConditionNode, InputPort, StatefulActionNode, TreeNode
+from costbt_dsl import ConditionNode, InputPort, TreeNode
 from costbt_dsl.compile.build import leaf_service, required_port
 from costbt_dsl.runtime import status as st
 
 if TYPE_CHECKING:
     from costbt_backends.ros2.ros_nodes import RosEndpoints
+    from costbt_dsl.ir.catalogue import PortSpec
 
 __all__ = ["LEAVES", "NODE_TYPES", "SERVICE", "GoalFailures", "Ros2Services"]
 
@@ -119,64 +122,60 @@ def _services(node: TreeNode) -> Ros2Services:
     return leaf_service(node, SERVICE, Ros2Services, "ros2")
 
 
-class ExecuteTaskNode(StatefulActionNode):
+class ExecuteTaskNode(RosActionNode):
     """A robot action: one ExecuteTask goal per activation, its task id read from port ``port_name``.
 
-    Attributes the tree gives beyond the declared port are ports too (``free_ports``): every port
-    that is set goes into the goal's ``parameters``.
+    A :class:`~costbt_backends.ros2.ros_nodes.RosActionNode` of ``costbt_interfaces/action/ExecuteTask``
+    whose client, timeouts and halt bound are the backend's (``extra["action"]``, ``answer_timeout``,
+    ``halt_bound``) rather than ports and class attributes. Attributes the tree gives beyond the
+    declared port are ports too (``free_ports``): every port that is set goes into the goal's
+    ``parameters``.
     """
 
+    name_port = ""  # the backend names the action, not a port
+    action_type = "costbt_interfaces/action/ExecuteTask"
+    provided_ports: ClassVar[Sequence[PortSpec]] = ()
     port_name: ClassVar[str] = "task"
     free_ports = True
 
     def setup(self) -> None:
         """Find the services and the task port."""
-        self.services = _services(self)
+        self._ros_setup()
         self.task_port = required_port(self, self.port_name)
-        self.tracker: GoalTracker | None = None
+        self.tracker = None
+        self._no_feedback = FeedbackRouter()
 
-    def on_start(self) -> int:  # type: ignore[override]
-        """Send the goal; RUNNING (or FAILURE at once if it cannot be answered)."""
-        services = self.services
-        types = services.client.node.types
-        parameters = [
+    def _ros_name(self) -> str:
+        return self.services.client.names.name
+
+    def _client(self, name: str) -> tuple[ActionClient, FeedbackRouter]:
+        return self.services.client, self._no_feedback
+
+    def _goal_timeouts(self) -> tuple[float, float, float]:
+        """Sent at once (a missing server is "no action server answered"); no result limit."""
+        return 0.0, self.services.answer_timeout, 0.0
+
+    def cancel_bound(self) -> float:
+        """The backend's ``halt_bound``."""
+        return self.services.halt_bound
+
+    def set_goal(self, goal: Any) -> bool:
+        """The task id, the leaf's type as ``action_type``, every set port as a parameter."""
+        types = self.services.client.node.types
+        goal.task_id = _text(self.task_port.get())
+        goal.action_type = self.id
+        goal.parameters = [
             types.message("costbt_interfaces/msg/KeyValue", key=name, value=_text(port.get()))
             for name, port in sorted(self.ports.items())
             if port.is_set
         ]
-        goal = types.message(
-            services.client.action.goal,
-            task_id=_text(self.task_port.get()),
-            action_type=self.id,
-            parameters=parameters,
-        )
-        self.tracker = GoalTracker(services.client, services.answer_timeout)
-        return self._report(self.tracker.start(goal))
+        return True
 
-    def on_running(self) -> int:  # type: ignore[override]
-        """RUNNING until the goal's verdict."""
-        if self.tracker is None:
-            raise self.fail(f"'{self.name}' is RUNNING without a goal")
-        return self._report(self.tracker.poll())
-
-    def on_halted(self) -> None:
-        """Cancel the goal and wait (boundedly) for the acknowledgement."""
-        if self.tracker is not None:
-            acknowledged = self.tracker.halt(self.services.halt_bound)
-            verdict = self.tracker.verdict
-            self._event("canceled" if acknowledged else "cancel_unacknowledged", verdict.reason if verdict else "")
-            self.tracker = None
-
-    def _report(self, verdict: Verdict) -> int:
-        if verdict.status == st.FAILURE:
-            self._event("failed", verdict.reason)
-            self.services.failures.record(verdict.reason)
+    def on_result(self, result: Any, status: GoalStatus) -> int:  # type: ignore[override]
+        """SUCCESS when the goal succeeded with ``success`` true (:func:`judge_execute_task`)."""
+        verdict = judge_execute_task(GoalOutcome(status, result))
+        self.reason = verdict.reason if verdict.status == st.FAILURE else ""
         return verdict.status
-
-    def _event(self, what: str, reason: str) -> None:
-        events = self.ctx.events
-        if events is not None:
-            events("goal", node=self.path, outcome=what, reason=reason)
 
 
 _TASK = "a task id"

@@ -123,7 +123,7 @@ class LatestMessage:
         return message
 
 
-class _FeedbackRouter:
+class FeedbackRouter:
     """An action client's feedback, handed to the trackers of the goals it belongs to."""
 
     def __init__(self) -> None:
@@ -152,7 +152,7 @@ class RosEndpoints:
     def __init__(self, node: Ros2Node) -> None:
         self.node = node
         self._lock = threading.Lock()
-        self._actions: dict[tuple[str, str], tuple[ActionClient, _FeedbackRouter]] = {}
+        self._actions: dict[tuple[str, str], tuple[ActionClient, FeedbackRouter]] = {}
         self._services: dict[tuple[str, str], ServiceClient] = {}
         self._publishers: dict[tuple[str, str], Publisher] = {}
         self._subscriptions: dict[tuple[str, str], LatestMessage] = {}
@@ -161,14 +161,14 @@ class RosEndpoints:
         """``name`` resolved against the node's namespace."""
         return resolve(self.node, name)
 
-    def action(self, name: str, action_type: str) -> tuple[ActionClient, _FeedbackRouter]:
+    def action(self, name: str, action_type: str) -> tuple[ActionClient, FeedbackRouter]:
         """The client of action ``name`` (resolved) of type ``action_type``, and its feedback router."""
         types = self.node.types.action(action_type)
         key = (self.resolve(name), types.name)
         with self._lock:
             found = self._actions.get(key)
             if found is None:
-                router = _FeedbackRouter()
+                router = FeedbackRouter()
                 found = (ActionClient(self.node, key[0], types, feedback=router), router)
                 self._actions[key] = found
             return found
@@ -306,7 +306,7 @@ class RosActionNode(_RosLeaf, StatefulActionNode):
     cancel_timeout: ClassVar[float] = 2.0
 
     tracker: GoalTracker | None = None
-    _router: _FeedbackRouter | None = None
+    _router: FeedbackRouter | None = None
 
     def setup(self) -> None:
         """Find the run's endpoints; with a literal name, make the client now (discovery starts before the tick)."""
@@ -316,7 +316,7 @@ class RosActionNode(_RosLeaf, StatefulActionNode):
         if name:
             self._client(name)
 
-    def _client(self, name: str) -> tuple[ActionClient, _FeedbackRouter]:
+    def _client(self, name: str) -> tuple[ActionClient, FeedbackRouter]:
         try:
             return self.endpoints.action(name, self.action_type)
         except LookupError as exc:
@@ -344,11 +344,12 @@ class RosActionNode(_RosLeaf, StatefulActionNode):
         if not self.set_goal(goal):
             reason = self.reason or f"{client.names.name}: set_goal() refused to send the goal"
             return self._report(self._failure(reason), reason)
+        server_timeout, accept_timeout, result_timeout = self._goal_timeouts()
         tracker = GoalTracker(
             client,
-            self.accept_timeout,
-            server_timeout=self.server_timeout,
-            result_timeout=self.result_timeout,
+            accept_timeout,
+            server_timeout=server_timeout,
+            result_timeout=result_timeout,
             judge=self._judge,
             on_failure=self._failure,
         )
@@ -372,10 +373,18 @@ class RosActionNode(_RosLeaf, StatefulActionNode):
         """Cancel the goal and wait up to ``cancel_timeout`` s for the acknowledgement."""
         tracker = self.tracker
         if tracker is not None:
-            acknowledged = tracker.halt(self.cancel_timeout)
+            acknowledged = tracker.halt(self.cancel_bound())
             verdict = tracker.verdict
             self._event("canceled" if acknowledged else "cancel_unacknowledged", verdict.reason if verdict else "")
             self._forget()
+
+    def _goal_timeouts(self) -> tuple[float, float, float]:
+        """The server, accept and result timeouts of the next goal (the class attributes)."""
+        return self.server_timeout, self.accept_timeout, self.result_timeout
+
+    def cancel_bound(self) -> float:
+        """Seconds a halt waits for the cancel's acknowledgement (``cancel_timeout``)."""
+        return self.cancel_timeout
 
     def _judge(self, outcome: GoalOutcome) -> Verdict:
         self.reason = ""
