@@ -1,5 +1,11 @@
 """The ``ros2`` backend: run a tree against a ROS 2 robot over Cyclone DDS (SPEC §9).
 
+Leaves for any ROS interface (:mod:`~costbt_backends.ros2.ros_nodes`) come from the user's node
+packages (``RosActionNode`` … subclasses, registered as any node) and from the document's declared
+ROS leaves (:mod:`~costbt_backends.ros2.declared`, registered by :func:`_build`); they share the
+run's :class:`~costbt_backends.ros2.ros_nodes.RosEndpoints` (``Ros2Services.endpoints()``), and the
+interface types are those the document's ROS settings name (:func:`document_types`).
+
 Action leaves (:mod:`~costbt_backends.ros2.leaves`) send ``costbt_interfaces/action/ExecuteTask``
 goals to the action server ``/costbt/execute_task``; the world (presence, poses, intentions: the
 workers' and the robot's own work) comes from the topics :mod:`~costbt_backends.ros2.world` reads,
@@ -21,9 +27,10 @@ is closed, with further signals held back meanwhile. A signal during the start-u
 server, the first samples) closes the participant and propagates as ``KeyboardInterrupt``; the
 command says so in one line and exits 130 or 143.
 
-Before the first tick the backend waits (boundedly) for the action server and for the world
-topics that have publishers to deliver their first samples, so the first tick does not see an empty
-world only because discovery was still under way.
+Before the first tick the backend builds the tree (so the leaves' clients and subscriptions start
+discovery), then waits (boundedly) for the ExecuteTask server when the tree has an ExecuteTask
+leaf, and for the world topics that have publishers to deliver their first samples, so the first
+tick does not see an empty world only because discovery was still under way.
 
 ``request.extra`` may set ``period`` (s, see above), ``action`` (the action's name),
 ``answer_timeout`` (s, how long a goal may wait for the server to accept it: the "server
@@ -89,7 +96,10 @@ class Ros2Backend:
     """ROS 2 without ROS: Cyclone DDS with ROS 2's wire conventions, rosbags' message types."""
 
     name = "ros2"
-    description = "a ROS 2 robot over Cyclone DDS: ExecuteTask goals, world state from topics (needs [ros2])"
+    description = (
+        "a ROS 2 robot over Cyclone DDS: leaves for any action, service or topic, ExecuteTask goals, "
+        "world state from topics (needs [ros2])"
+    )
 
     def check(self) -> str | None:
         """None when cyclonedds and rosbags are importable, else which is missing."""
