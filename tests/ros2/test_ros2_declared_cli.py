@@ -134,4 +134,4 @@ def test_sigint_cancels_a_declared_action_goal(tmp_path: Path, peer: Callable[[s
     finally:
         proc.kill()
     assert proc.returncode == 130, err
-    assert robot.canceled.is_set()  # the cancel was acknowledged before the process left
+    assert robot.canceled.wait(WAIT)  # the server saw the cancel

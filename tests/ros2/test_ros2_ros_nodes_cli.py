@@ -7,6 +7,7 @@ subscriber); the servers and the topics' other ends run in the test process on t
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 from ros2_waits import WAIT, wait_until
 from test_ros2_ros_nodes_support import TEST_INTERFACES, leaf_types, peer
 
@@ -129,3 +131,39 @@ def test_costbt_run_runs_a_tree_of_python_ros_leaves(tmp_path: Path, peer: Calla
     # a publisher's sample may go out before the listener is matched (DDS): the leaf is SUCCESS either way
     wait_until(lambda: bool(heard), timeout=0.5)
     assert heard in ([], ["[0, 1, 1, 2, 3]"])
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_cancels_the_goal_of_a_python_action_leaf(
+    tmp_path: Path, peer: Callable[[str], Ros2Node], signum: int
+) -> None:
+    node = peer("robot")
+    types = node.types
+    action = types.action("costbt_test_interfaces/action/Fibonacci")
+    started, canceled = threading.Event(), threading.Event()
+
+    def execute(handle: ServerGoalHandle) -> None:
+        started.set()
+        handle.cancel_requested.wait(6 * WAIT)
+        canceled.set()
+        handle.canceled(types.default(action.result))
+
+    ActionServer(node, "/fibonacci", action, execute)
+    (tmp_path / "my_nodes.py").write_text(NODES)
+    (tmp_path / "tree.xml").write_text(
+        TREE.replace('<Fibonacci order="5"', '<Fibonacci order="50"').replace(
+            '<RetryUntilSuccessful num_attempts="-1"><BatteryOk/></RetryUntilSuccessful>\n    <Reset/>\n', ""
+        )
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path), "COSTBT_INTERFACE_PATH": str(TEST_INTERFACES)}
+    cmd = [sys.executable, "-m", "costbt_dsl.cli", "run", str(tmp_path / "tree.xml"), "--backend", "ros2"]
+    cmd += ["--nodes", str(tmp_path / "my_nodes.py")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        assert started.wait(6 * WAIT)
+        proc.send_signal(signum)
+        _out, err = proc.communicate(timeout=6 * WAIT)
+    finally:
+        proc.kill()
+    assert proc.returncode == 128 + signum, err
+    assert canceled.wait(WAIT)  # the server saw the cancel
