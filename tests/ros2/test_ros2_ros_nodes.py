@@ -156,18 +156,23 @@ def test_a_server_that_appears_after_the_first_tick_gets_the_goal(peer: MakePeer
 
 
 class Quick(Fibonacci):
-    """Fibonacci with short timeouts."""
+    """Fibonacci with a short result timeout."""
 
     node_id = "Quick"
-    server_timeout = 0.3
-    accept_timeout = 1.0
     result_timeout = 0.3
 
 
+class NoServer(Fibonacci):
+    """Fibonacci with a short server timeout."""
+
+    node_id = "NoServer"
+    server_timeout = 0.3
+
+
 def test_a_server_that_never_appears_fails_after_server_timeout(runner: MakeRunner) -> None:
-    r = runner(_factory(Quick), tree('<Quick order="4"/>'))
+    r = runner(_factory(NoServer), tree('<NoServer order="4"/>'))
     assert r.run() == FAILURE
-    assert r.observer.goals == [("Quick::1", "failed", "/fibonacci: no action server was discovered within 0.3 s")]
+    assert r.observer.goals == [("NoServer::1", "failed", "/fibonacci: no action server was discovered within 0.3 s")]
 
 
 def test_a_rejected_goal_fails(peer: MakePeer, runner: MakeRunner) -> None:
@@ -185,7 +190,7 @@ def test_no_result_within_result_timeout_fails_and_cancels(peer: MakePeer, runne
     assert server.canceled.wait(WAIT)
 
 
-class Forgiving(Quick):
+class Forgiving(NoServer):
     """on_failure turns a failure into SUCCESS (as BehaviorTree.ROS2's onFailure may)."""
 
     node_id = "Forgiving"
@@ -258,7 +263,7 @@ class Add(RosServiceNode):
     service_type = ADD
     service_name = "/add"
     server_timeout = WAIT
-    timeout = 0.5
+    timeout = WAIT
     provided_ports = (InputPort("a", int), InputPort("b", int), OutputPort("sum"))
 
     def set_request(self, request: Any) -> bool:
@@ -290,9 +295,14 @@ def test_a_service_leaf_calls_and_maps_the_response(peer: MakePeer, runner: Make
     assert r.value("sum") == 42
 
 
+class Impatient(Add):
+    node_id = "Impatient"
+    timeout = 0.5
+
+
 def test_a_service_that_does_not_answer_fails_after_timeout(peer: MakePeer, runner: MakeRunner) -> None:
     seen = _adder(peer("server"), answer=False)
-    r = runner(_factory(Add), tree('<Add a="1" b="2"/>'))
+    r = runner(_factory(Impatient), tree('<Impatient a="1" b="2"/>'))
     assert r.run() == FAILURE
     assert len(seen) == 1
     assert r.observer.reasons() == ["/add: no response within 0.5 s"]
