@@ -308,3 +308,26 @@ def test_declared_topic_leaves_publish_and_read(peer: MakePeer, runner: MakeRunn
     assert wait_until(lambda: r.step() == SUCCESS)
     assert r.value("pct") == pytest.approx(0.8)
     assert wait_until(lambda: heard[:1] == ["charged"])
+
+
+def test_a_declared_leaf_is_a_node_type_with_its_ports_and_options() -> None:
+    from costbt_backends.ros2 import RosActionNode, RosTopicSubNode
+    from costbt_backends.ros2.declared import declared_class
+
+    nav, battery = declared_class(NAVIGATE), declared_class(BATTERY)
+    assert issubclass(nav, RosActionNode) and issubclass(battery, RosTopicSubNode)
+    ports = {p.name: (p.direction, p.default) for p in nav.provided_ports}
+    assert ports == {
+        "action_name": ("input", "navigate_to_pose"),
+        "x": ("input", None),
+        "y": ("input", "0.5"),
+        "frame": ("input", "map"),
+        "error_code": ("output", None),
+        "distance": ("output", None),
+    }
+    assert (nav.server_timeout, nav.accept_timeout, nav.result_timeout, nav.cancel_timeout) == (WAIT, 5.0, 30.0, 2.0)
+    assert (battery.qos, battery.max_age, battery.success_field) == ("sensor_data", 0.0, "present")
+    registered = with_declared(Factory(), [NAVIGATE, BATTERY]).registrations
+    assert sorted(registered) == ["BatteryOk", "NavigateToPose"]
+    assert registered["NavigateToPose"].kind == "action" and registered["BatteryOk"].kind == "condition"
+    assert registered["NavigateToPose"].origin == "document"
