@@ -399,3 +399,25 @@ def test_a_subscriber_with_max_age_ignores_a_stale_message(peer: MakePeer, runne
     publisher.publish(_battery(node, 0.9))
     assert wait_until(lambda: r.step() == SUCCESS)
     assert wait_until(lambda: r.step() == FAILURE)  # older than max_age now
+
+
+def test_stop_goals_cancels_a_running_action_leaf_without_a_halt(peer: MakePeer, runner: MakeRunner) -> None:
+    from costbt_backends.ros2.backend import stop_goals
+
+    server = FibServer(peer("server"), hold=True)
+    r = runner(_factory(Fibonacci), tree('<Fibonacci order="3"/>'))
+    assert wait_until(lambda: r.step() == RUNNING and server.started.is_set())
+    stop_goals(r.session.tree, 0.0)  # the ExecuteTask bound; a RosActionNode waits its own cancel_timeout
+    assert server.canceled.wait(WAIT)
+    assert r.observer.goals == []  # a stop reports nothing, unlike a halt
+
+
+def test_leaves_of_one_action_share_one_client(peer: MakePeer, runner: MakeRunner) -> None:
+    FibServer(peer("server"))
+    r = runner(
+        _factory(Fibonacci),
+        tree('<Sequence><Fibonacci order="3" sequence="{a}"/><Fibonacci order="4" sequence="{b}"/></Sequence>'),
+    )
+    assert r.run() == SUCCESS
+    assert (r.value("a"), r.value("b")) == ([0, 1, 1], [0, 1, 1, 2])
+    assert len(r.session.services.endpoints().action_clients()) == 1
