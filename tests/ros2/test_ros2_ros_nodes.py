@@ -19,9 +19,8 @@ import pytest
 from ros2_waits import WAIT, wait_until
 from test_ros2_ros_nodes_support import TEST_INTERFACES, Runner, leaf_types, peer, runner, tree
 
-from costbt_backends.ros2 import RosActionNode, RosServiceNode, RosTopicPubNode, RosTopicSubNode
+from costbt_backends.ros2 import GoalStatus, RosActionNode, RosServiceNode, RosTopicPubNode, RosTopicSubNode
 from costbt_backends.ros2 import qos as ros_qos
-from costbt_backends.ros2.action_common import GoalStatus
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.interfaces import RosTypes
 from costbt_backends.ros2.node import Reply, Ros2Node

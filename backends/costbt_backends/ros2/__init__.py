@@ -24,15 +24,19 @@ from typing import Any
 
 from costbt_backends.ros2.backend import Ros2Backend
 
-__all__ = ["Ros2Backend", "RosActionNode", "RosServiceNode", "RosTopicPubNode", "RosTopicSubNode"]
+__all__ = ["GoalStatus", "Ros2Backend", "RosActionNode", "RosServiceNode", "RosTopicPubNode", "RosTopicSubNode"]
 
 _ROS_NODES = ("RosActionNode", "RosServiceNode", "RosTopicPubNode", "RosTopicSubNode")
 
 
 def __getattr__(name: str) -> Any:
-    """The leaf base classes of :mod:`~costbt_backends.ros2.ros_nodes`, imported on first use."""
+    """The leaf base classes of :mod:`~costbt_backends.ros2.ros_nodes` and ``GoalStatus``, imported on first use."""
     if name in _ROS_NODES:
         from costbt_backends.ros2 import ros_nodes
 
         return getattr(ros_nodes, name)
+    if name == "GoalStatus":  # what RosActionNode.on_result gets
+        from costbt_backends.ros2.action_common import GoalStatus
+
+        return GoalStatus
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
