@@ -7,6 +7,7 @@ summary announces.
 
 from __future__ import annotations
 
+import sys
 import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -81,6 +82,11 @@ BILLION_LAUGHS = """<?xml version="1.0"?>
 ]>
 <root BTCPP_format="4"><BehaviorTree ID="T"><Script code="&lol3;"/></BehaviorTree></root>
 """
+
+
+def _no_type_checks(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The ros2 backend's type checks off: its ROS2xx codes are its own (tests/ros2), not this table's."""
+    monkeypatch.setitem(sys.modules, "costbt_backends.ros2.declared", None)
 
 
 def ros_document(leaves: str) -> str:
@@ -573,7 +579,7 @@ CASES: list[Case] = [
     ),
     # ------------------------------------------------------------------ declared ROS leaves
     *[
-        Case(f"ros-{code.lower()}", {"main.xml": ros_document(leaf)}, [(code, 4, column)])
+        Case(f"ros-{code.lower()}", {"main.xml": ros_document(leaf)}, [(code, 4, column)], setup=_no_type_checks)
         for code, leaf, column in [
             ("ROS101", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
             ("ROS102", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
@@ -612,6 +618,7 @@ CASES: list[Case] = [
             )
         },
         [("ROS103", 5, 16)],
+        setup=_no_type_checks,
     ),
     # ------------------------------------------------------------------ internal
     Case("internal-error", {"main.xml": tree("<AlwaysSuccess/>")}, [("INT001", 1, 1)], setup=_explode),
