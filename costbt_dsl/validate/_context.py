@@ -120,7 +120,7 @@ def make_context(
     walks = tuple(tree_walk(tree) for doc in documents for tree in doc.trees)
     models = document.model_list()
     trees = document.tree_map()
-    # A declared leaf with a tree's ID is not a node type (check_ros reports it, ROS104, once).
+    # A declared leaf with a tree's ID is not a node type (check_ros reports it, ROS404, once).
     leaves = [leaf for leaf in document.ros_leaf_list() if leaf.id not in trees]
     known = catalogue.with_document(models, leaves)
     known_specs = dict(known.items())

@@ -153,49 +153,49 @@ class _Checker:
         if settings.distro is not None and settings.distro not in DISTROS:
             hint = did_you_mean(settings.distro, DISTROS, 0.5)
             msg = f"distro '{settings.distro}' is not one costbt knows (known: {', '.join(DISTROS)}){hint}"
-            self.report("ROS108", msg, settings.field_span("distro"))
+            self.report("ROS408", msg, settings.field_span("distro"))
         for folder in settings.interfaces:
             if not folder.strip():
-                self.report("ROS108", "an interface folder in path is empty", settings.field_span("path"))
+                self.report("ROS408", "an interface folder in path is empty", settings.field_span("path"))
 
     def leaf(self, leaf: RosLeaf, first: dict[str, RosLeaf]) -> None:
         self.identity(leaf, first)
         if leaf.kind not in ROS_KINDS:
             hint = did_you_mean(leaf.kind, ROS_KINDS, 0.5)
             msg = f"'{leaf.kind}' is not a ROS leaf kind (known: {', '.join(ROS_KINDS)}){hint}"
-            self.report("ROS101", msg, leaf.span)
+            self.report("ROS401", msg, leaf.span)
             return
         what = f"ROS {leaf.kind} '{leaf.id}'"
         name_key = NAME_KEYS[leaf.kind]
         problem = ros_name_problem(leaf.ros_name)
         if problem is not None:
-            self.report("ROS105", f"{name_key} '{leaf.ros_name}' of {what} {problem}", leaf.field_span("ros_name"))
+            self.report("ROS405", f"{name_key} '{leaf.ros_name}' of {what} {problem}", leaf.field_span("ros_name"))
         problem = type_problem(leaf.kind, leaf.type)
         if problem is not None:
-            self.report("ROS106", f"type '{leaf.type}' of {what} {problem}", leaf.field_span("type"))
+            self.report("ROS406", f"type '{leaf.type}' of {what} {problem}", leaf.field_span("type"))
         self.options(leaf, what)
         self.ports(leaf, what, name_key)
 
     def identity(self, leaf: RosLeaf, first: dict[str, RosLeaf]) -> None:
         span = leaf.field_span("id")
         if not is_model_name(leaf.id):
-            self.report("ROS102", f"'{leaf.id}' is not a valid node ID for a declared ROS leaf", span)
+            self.report("ROS402", f"'{leaf.id}' is not a valid node ID for a declared ROS leaf", span)
             return
         earlier = first.get(leaf.id)
         if earlier is not None:
             at = f" (first at {where(earlier.span)})" if earlier.span is not None else ""
-            self.report("ROS103", f"ROS leaf '{leaf.id}' is declared twice{at}; keep one", span)
+            self.report("ROS403", f"ROS leaf '{leaf.id}' is declared twice{at}; keep one", span)
             return
         first[leaf.id] = leaf
         given = self.ctx.given
         if given is not None and leaf.id in given and given[leaf.id].origin != "backend":
             spec = given[leaf.id]
             what = "a built-in node" if spec.origin in ("builtin", "costbt") else f"a node type ({spec.origin})"
-            self.report("ROS104", f"ROS leaf '{leaf.id}' has the ID of {what}; choose another ID", span)
+            self.report("ROS404", f"ROS leaf '{leaf.id}' has the ID of {what}; choose another ID", span)
         elif leaf.id in self.ctx.trees:
             tree = self.ctx.trees[leaf.id]
             msg = f"ROS leaf '{leaf.id}' has the ID of a tree (at {where(tree.span)}); choose another ID"
-            self.report("ROS104", msg, span)
+            self.report("ROS404", msg, span)
         else:
             model = next((m for m in self.ctx.document.model_list() if m.id == leaf.id), None)
             if model is not None:
@@ -203,7 +203,7 @@ class _Checker:
                     f"ROS leaf '{leaf.id}' is also a <TreeNodesModel> entry (at {where(model.span)}); "
                     "the declaration is the model: remove the entry"
                 )
-                self.report("ROS104", msg, span)
+                self.report("ROS404", msg, span)
 
     def options(self, leaf: RosLeaf, what: str) -> None:
         known = ROS_OPTIONS[leaf.kind]
@@ -214,7 +214,7 @@ class _Checker:
                 others = [kind for kind, opts in ROS_OPTIONS.items() if name in opts]
                 elsewhere = f"; it is an option of {' and '.join(others)} leaves" if others else ""
                 msg = f"{what} has no option '{name}' (known: {', '.join(known)}){hint}{elsewhere}"
-                self.report("ROS107", msg, span)
+                self.report("ROS407", msg, span)
                 continue
             problem: str | None = None
             if name in NUMBER_OPTIONS:
@@ -227,7 +227,7 @@ class _Checker:
             elif name == "success_field":
                 problem = field_path_problem(value)
             if problem is not None:
-                self.report("ROS108", f"{name} '{value}' of {what} {problem}", span)
+                self.report("ROS408", f"{name} '{value}' of {what} {problem}", span)
 
     def ports(self, leaf: RosLeaf, what: str, name_key: str) -> None:
         seen: dict[str, SourceSpan | None] = {}
@@ -237,14 +237,14 @@ class _Checker:
             if not is_port_name(m.port) or m.port in _RESERVED_PORTS:
                 reason = "is reserved" if m.port in _RESERVED_PORTS else "is not a valid port name"
                 msg = f"port '{m.port}' of {what} {reason} (BT.CPP: a letter first, no blanks or <>&\"'/\\:*?|.)"
-                self.report("ROS109", msg, port_span)
+                self.report("ROS409", msg, port_span)
             elif m.port == name_key:
                 msg = f"port '{m.port}' of {what} is the port that names the {leaf.kind}'s ROS name; map another port"
-                self.report("ROS110", msg, port_span)
+                self.report("ROS410", msg, port_span)
             elif m.port in seen:
                 earlier = seen[m.port]
                 at = f" (first at {where(earlier)})" if earlier is not None else ""
-                self.report("ROS110", f"port '{m.port}' of {what} is mapped twice{at}; keep one", port_span)
+                self.report("ROS410", f"port '{m.port}' of {what} is mapped twice{at}; keep one", port_span)
             else:
                 seen[m.port] = port_span
             if m.role not in allowed:
@@ -252,13 +252,13 @@ class _Checker:
                 article = "an" if leaf.kind[:1] in "aeiou" else "a"
                 role_word = _ROLE_WORDS.get(m.role, m.role)
                 msg = f"{what} cannot have {role_word} port ('{m.port}'): {article} {leaf.kind} has {roles}"
-                self.report("ROS111", msg, m.span)
+                self.report("ROS411", msg, m.span)
             elif m.default is not None and m.role != "input":
                 msg = f"port '{m.port}' of {what} is {_ROLE_WORDS[m.role]} port: only an input has a default"
-                self.report("ROS111", msg, m.field_span("default"))
+                self.report("ROS411", msg, m.field_span("default"))
             problem = field_path_problem(m.field)
             if problem is not None:
-                self.report("ROS112", f"field '{m.field}' of port '{m.port}' ({what}) {problem}", m.field_span("field"))
+                self.report("ROS412", f"field '{m.field}' of port '{m.port}' ({what}) {problem}", m.field_span("field"))
 
 
 def check_ros(ctx: Context) -> list[Diagnostic]:
@@ -285,7 +285,7 @@ def check_ros_types(document: Document, extra_interfaces: Sequence[str] = ()) ->
         return []
     settings = _settings_of(document)
     if settings is not None and settings.distro is not None and settings.distro not in DISTROS:
-        # Reported by check_ros (ROS108); the types are read for the default distribution meanwhile.
+        # Reported by check_ros (ROS408); the types are read for the default distribution meanwhile.
         settings = RosSettings(settings.interfaces, None, settings.span, settings.field_spans)
     if extra_interfaces:
         base = settings or RosSettings()

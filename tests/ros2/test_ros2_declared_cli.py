@@ -16,20 +16,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import pytest
 from ros2_waits import WAIT, wait_until
 from test_ros2_ros_nodes_support import TEST_INTERFACES, leaf_types, peer
 
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.node import Reply, Ros2Node
-from costbt_dsl.ir.document import Document
 
 __all__ = ["leaf_types", "peer"]
-
-pytestmark = pytest.mark.skipif(
-    not hasattr(Document, "ros_leaf_list"), reason="the document IR has no declared ROS leaves yet (helper document)"
-)
 
 DOC = """<?xml version="1.0"?>
 <root BTCPP_format="4" main_tree_to_execute="Main" xmlns:costbt="https://costbt.dev/xml/1">

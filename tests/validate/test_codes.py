@@ -581,30 +581,30 @@ CASES: list[Case] = [
     *[
         Case(f"ros-{code.lower()}", {"main.xml": ros_document(leaf)}, [(code, 4, column)], setup=_no_type_checks)
         for code, leaf, column in [
-            ("ROS101", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
-            ("ROS102", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
-            ("ROS104", '<costbt:Action ID="Sequence" action_name="a" type="p/action/A"/>', 16),
-            ("ROS105", '<costbt:Action ID="N" action_name="a//b" type="p/action/A"/>', 23),
-            ("ROS106", '<costbt:Action ID="N" action_name="a" type="p/srv/A"/>', 39),
-            ("ROS107", '<costbt:Action ID="N" action_name="a" type="p/action/A" timeout="1"/>', 57),
-            ("ROS108", '<costbt:Action ID="N" action_name="a" type="p/action/A" result_timeout="-1"/>', 57),
+            ("ROS401", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
+            ("ROS402", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
+            ("ROS404", '<costbt:Action ID="Sequence" action_name="a" type="p/action/A"/>', 16),
+            ("ROS405", '<costbt:Action ID="N" action_name="a//b" type="p/action/A"/>', 23),
+            ("ROS406", '<costbt:Action ID="N" action_name="a" type="p/srv/A"/>', 39),
+            ("ROS407", '<costbt:Action ID="N" action_name="a" type="p/action/A" timeout="1"/>', 57),
+            ("ROS408", '<costbt:Action ID="N" action_name="a" type="p/action/A" result_timeout="-1"/>', 57),
             (
-                "ROS109",
+                "ROS409",
                 '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="a b" field="x"/>',
                 71,
             ),
             (
-                "ROS110",
+                "ROS410",
                 '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="action_name" field="x"/>',
                 71,
             ),
             (
-                "ROS111",
+                "ROS411",
                 '<costbt:Service ID="N" service_name="a" type="p/srv/A"><costbt:Feedback port="f" field="x"/>',
                 56,
             ),
             (
-                "ROS112",
+                "ROS412",
                 '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="p" field="x..y"/>',
                 80,
             ),
@@ -617,7 +617,7 @@ CASES: list[Case] = [
                 '<costbt:Action ID="N" action_name="a" type="p/A"/>\n<costbt:Action ID="N" action_name="b" type="p/A"/>'
             )
         },
-        [("ROS103", 5, 16)],
+        [("ROS403", 5, 16)],
         setup=_no_type_checks,
     ),
     # ------------------------------------------------------------------ internal

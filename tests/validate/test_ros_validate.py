@@ -199,9 +199,9 @@ _BAD = {
     "}\n",
 }
 _WHERE = {
-    "xml": {"ROS108": [(3, 23), (5, 72)], "ROS105": [(5, 28)], "ROS107": [(5, 85)], "ROS111": [(6, 3)]},
-    "yaml": {"ROS108": [(5, 18), (11, 3)], "ROS105": [(9, 3)], "ROS107": [(12, 3)], "ROS111": [(14, 5)]},
-    "cbt": {"ROS108": [(3, 18), (5, 3)], "ROS105": [(4, 19)], "ROS107": [(6, 3)], "ROS111": [(7, 3)]},
+    "xml": {"ROS408": [(3, 23), (5, 72)], "ROS405": [(5, 28)], "ROS407": [(5, 85)], "ROS411": [(6, 3)]},
+    "yaml": {"ROS408": [(5, 18), (11, 3)], "ROS405": [(9, 3)], "ROS407": [(12, 3)], "ROS411": [(14, 5)]},
+    "cbt": {"ROS408": [(3, 18), (5, 3)], "ROS405": [(4, 19)], "ROS407": [(6, 3)], "ROS411": [(7, 3)]},
 }
 
 
@@ -226,12 +226,12 @@ def test_a_tree_and_a_model_cannot_share_a_leaf_id(tmp_path: Path, no_type_check
         'ros action Nav "n" p/A {}\nros action T "t" p/A {}\n',
     )
     found = [(d.code, d.span.line, d.span.column) for d in load(path).diagnostics]
-    assert ("ROS104", 4, 12) in found and ("ROS104", 5, 12) in found
+    assert ("ROS404", 4, 12) in found and ("ROS404", 5, 12) in found
 
 
 def test_an_unknown_kind_is_reported_with_a_suggestion(tmp_path: Path, no_type_checks: None) -> None:
     path = _write(tmp_path, "k.cbt", 'ros actoin Nav "n" p/A {}\n')
-    diagnostics = [d for d in load(path).diagnostics if d.code == "ROS101"]
+    diagnostics = [d for d in load(path).diagnostics if d.code == "ROS401"]
     assert len(diagnostics) == 1 and "did you mean 'action'?" in diagnostics[0].message
     assert (diagnostics[0].span.line, diagnostics[0].span.column) == (1, 1)
 
@@ -296,9 +296,9 @@ def test_costbt_validate_prints_one_line_per_problem(tmp_path: Path, no_type_che
     r = runner.invoke(app, ["validate", path, "--interfaces", str(tmp_path)])
     assert r.exit_code == 1 and "Traceback" not in r.output
     lines = [line for line in r.output.splitlines() if line]
-    assert f"{path}:3:18: error[ROS108]: distro 'iron' is not one costbt knows (known: humble, jazzy)" in lines
+    assert f"{path}:3:18: error[ROS408]: distro 'iron' is not one costbt knows (known: humble, jazzy)" in lines
     assert (
-        f"{path}:7:3: error[ROS111]: ROS publisher 'Pub' cannot have an output port ('out'): a publisher has input"
+        f"{path}:7:3: error[ROS411]: ROS publisher 'Pub' cannot have an output port ('out'): a publisher has input"
         in lines
     )
     assert all(line.startswith(f"{path}:") for line in lines)
@@ -381,7 +381,7 @@ def test_the_type_checks_get_no_distro_the_core_refused(tmp_path: Path, monkeypa
     module.check_types = lambda leaves, settings, base_dir: seen.append(settings) or []  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, TYPE_CHECKS_MODULE, module)
     path = _write(tmp_path, "d.cbt", 'ros interfaces { distro = iron }\nros publisher P "/p" std_msgs/msg/String {}\n')
-    assert [d.code for d in load(path).diagnostics] == ["ROS108"]
+    assert [d.code for d in load(path).diagnostics] == ["ROS408"]
     assert seen[0] is not None and seen[0].distro is None
 
 
@@ -395,7 +395,7 @@ def test_the_example_passes_the_real_type_checks() -> None:
 
 def test_a_leaf_with_a_trees_id_is_reported_once(tmp_path: Path, no_type_checks: None) -> None:
     path = _write(tmp_path, "t.cbt", 'root BTCPP_format="4"\ntree T { AlwaysSuccess }\nros action T "t" p/A {}\n')
-    assert [(d.code, d.span.line) for d in load(path).diagnostics] == [("ROS104", 3)]
+    assert [(d.code, d.span.line) for d in load(path).diagnostics] == [("ROS404", 3)]
 
 
 def test_a_backends_leaf_gives_way_to_a_declared_leaf(tmp_path: Path, no_type_checks: None) -> None:
