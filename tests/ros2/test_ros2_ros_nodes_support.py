@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import INTERFACES
 from ros2_waits import WAIT
 
 from costbt_backends.ros2 import Ros2Backend
@@ -26,6 +25,9 @@ from costbt_dsl.backend import RunRequest, backend_factory
 from costbt_dsl.runtime.runner import RunObserver, RunOptions
 from costbt_dsl.runtime.status import RUNNING
 
+#: costbt_interfaces in this checkout (as conftest's INTERFACES; importing conftest by name picks another
+#: directory's conftest when several test folders run together).
+INTERFACES = Path(__file__).resolve().parents[2] / "backends" / "costbt_interfaces"
 #: The interface package written for these tests (Trigger, AddTwoInts, Fibonacci, NavigateToPose, Flags).
 TEST_INTERFACES = Path(__file__).resolve().parent / "interfaces"
 
