@@ -502,7 +502,7 @@ class Ros2Node:
             found = self._topics.get(dds_name)
             sample_type = self.wire.topic_type(ros_type, request_header)
             if found is None:
-                found = Topic(self.participant, dds_name, sample_type, qos=profile.to_dds())
+                found = self.wire.create_topic(self.participant, dds_name, sample_type, qos=profile.to_dds())
                 self._topics[dds_name] = found
             elif found.data_type is not sample_type:
                 raise ValueError(f"{dds_name} is already used with another type than {ros_type}")

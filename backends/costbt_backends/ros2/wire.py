@@ -1,10 +1,22 @@
 """DDS topic types for ROS messages, built at run time from the rosbags definitions.
 
-Cyclone DDS's Python API types a topic by an ``IdlStruct`` class whose *type name* is what discovery
-matches on. rmw_cyclonedds registers its types with no XTypes type information, so a remote ROS 2
-endpoint matches by type name alone (``pkg::msg::dds_::Name_``, see
-:func:`costbt_backends.ros2.interfaces.dds_type_name`); the structure given here mirrors the ROS
-definition field by field, so the type information this side announces is the true one too.
+Cyclone DDS's Python API types a topic by an ``IdlStruct`` class whose *type name* is what
+rmw_cyclonedds matches on (``pkg::msg::dds_::Name_``, see
+:func:`costbt_backends.ros2.interfaces.dds_type_name`). rmw_cyclonedds registers its types with no
+XTypes type information, and Cyclone then matches a reader and a writer by topic and type name
+alone (XTypes 7.6.3.4.2). When *both* sides announce type information, though, Cyclone ignores the
+names and matches only if one structure is assignable to the other: member names, member count,
+nesting and extensibility must agree. A peer written without costbt's code (a hand-written
+participant, another vendor's bridge) that lays the 16-byte service header out as two flat
+members, names a member differently or marks its struct appendable then silently never matched
+costbt, where it matches any ROS 2 node. So costbt's topics announce no type information either
+(:meth:`WireTypes.create_topic`): the binding needs it to create a topic (it builds its sample
+checker from it), so it is removed from the topic's type right after creation, before any reader
+or writer announces it, and put back before the topic is deleted. The structure given here mirrors
+the ROS definition field by field (service samples start with rmw_cyclonedds'
+``cdds_request_header_t`` members ``guid``, ``seq``, flat, as they are on the wire); it is what
+Cyclone checks incoming samples against, and what is announced should the removal ever be
+impossible (another binding's layout: a warning says so).
 
 The payload bytes, though, are rosbags' (:class:`costbt_backends.ros2.cdr.RosCodec`), not the
 Python binding's serializer: a topic's class is a :class:`RawSample` type whose ``serialize``
@@ -15,10 +27,17 @@ reject with a warning instead of an exception inside the DDS read.
 
 from __future__ import annotations
 
+import ctypes
+import itertools
+import logging
+from dataclasses import dataclass
 from typing import Any
 
 from cyclonedds.idl import IdlMeta, IdlStruct, make_idl_struct
 from cyclonedds.idl import types as _idl_types
+from cyclonedds.internal import DDS
+from cyclonedds.qos import Qos
+from cyclonedds.topic import Topic
 from rosbags.typesys.base import Nodetype
 
 from costbt_backends.ros2.interfaces import RosTypes, dds_type_name
@@ -45,9 +64,10 @@ _BASE: dict[str, Any] = {
     "float64": idl.float64,
 }
 
+#: rmw_cyclonedds' ``cdds_request_header_t``, as the first members of a service request or reply.
+_REQUEST_HEADER: dict[str, Any] = {"guid": idl.uint64, "seq": idl.int64}
 
-#: Cache key of the request header struct (not a ROS type name).
-_REQUEST_HEADER = "<cdds_request_header_t>"
+_LOG = logging.getLogger(__name__)
 
 
 class RawSample(IdlStruct):
@@ -91,13 +111,15 @@ class WireTypes:
         self.types = types
         self._structs: dict[str, type[IdlStruct]] = {}
         self._topics: dict[tuple[str, bool], type[RawSample]] = {}
+        self._serial = itertools.count(1)
 
     def topic_type(self, ros_type: str, request_header: bool = False) -> type[RawSample]:
-        """The class to create a DDS topic of ``ros_type`` with (type name as rmw_cyclonedds'), cached.
+        """The class of ``ros_type``'s samples (type name as rmw_cyclonedds'), cached.
 
-        With ``request_header`` (service requests and replies) the structure starts with
-        rmw_cyclonedds' ``cdds_request_header_t`` (uint64 guid, int64 seq), as its payloads do:
-        Cyclone checks written samples against the structure, so it must describe the header too.
+        With ``request_header`` (service requests and replies) the structure starts with the
+        members of rmw_cyclonedds' ``cdds_request_header_t`` (uint64 ``guid``, int64 ``seq``), as
+        its payloads do: Cyclone checks received samples against the structure, so it must
+        describe the header too.
         """
         key = (ros_type, request_header)
         found = self._topics.get(key)
@@ -105,7 +127,7 @@ class WireTypes:
             name = dds_type_name(ros_type)
             namespace: Any = IdlMeta.__prepare__(name, (RawSample,), typename=name)
             if request_header:
-                namespace["__annotations__"]["cdds_request_header"] = self._request_header()
+                namespace["__annotations__"].update(_REQUEST_HEADER)
             namespace["__annotations__"].update(self._fields(ros_type))
             namespace["__module__"] = __name__
             suffix = "_framed_wire" if request_header else "_wire"
@@ -113,14 +135,19 @@ class WireTypes:
             self._topics[key] = found = made
         return found
 
-    def _request_header(self) -> type[IdlStruct]:
-        found = self._structs.get(_REQUEST_HEADER)
-        if found is None:
-            found = make_idl_struct(
-                "cdds_request_header_t", "cdds_request_header_t", {"guid": idl.uint64, "seq": idl.int64}
-            )
-            self._structs[_REQUEST_HEADER] = found
-        return found
+    def create_topic(self, participant: Any, dds_name: str, sample_type: type[RawSample], qos: Qos) -> Topic[Any]:
+        """A DDS topic of ``sample_type`` that announces no type information, as rmw_cyclonedds' topics.
+
+        The topic's ``data_type`` is ``sample_type`` (write its samples; read them as it). Each
+        call registers a type of its own with Cyclone (a subclass, same name and structure):
+        Cyclone shares a registered type between the topics of a domain that use the same class,
+        and a shared type whose information is gone could not make another topic.
+        """
+        own: Any = IdlMeta.__prepare__(sample_type.__name__, (sample_type,), typename=sample_type.__idl_typename__)
+        own["__module__"] = __name__
+        registered: Any = IdlMeta(f"{sample_type.__name__}_{next(self._serial)}", (sample_type,), own)
+        registered.__idl__ = sample_type.__idl__  # same structure: compute the type data once per class
+        return _TypelessTopic(participant, dds_name, registered, sample_type, qos)
 
     def struct(self, ros_type: str) -> type[IdlStruct]:
         """The IDL struct mirroring ``ros_type`` (a dataclass, used for nested fields), cached."""
@@ -155,3 +182,88 @@ class WireTypes:
 
 def _class_name(ros_type: str) -> str:
     return ros_type.replace("/", "__")
+
+
+class _TypelessTopic(Topic[Any]):
+    """A topic whose type's XTypes information is withheld from its readers and writers."""
+
+    def __init__(
+        self, participant: Any, name: str, registered: type[RawSample], sample_type: type[RawSample], qos: Qos
+    ) -> None:
+        super().__init__(participant, name, registered, qos=qos)
+        self.data_type = sample_type
+        self._withheld = _withhold_type_information(self._ref, registered)
+
+    def __del__(self) -> None:
+        """Give the type its information back (Cyclone releases the topic's type by it), then delete."""
+        withheld: _Withheld | None = getattr(self, "_withheld", None)
+        if withheld is not None and getattr(self, "_ref", None) in self._entities:
+            withheld.restore()
+            self._withheld = None
+        super().__del__()
+
+
+# --- Withholding the type information of a cyclonedds-python sertype.
+#
+# cyclonedds-python (11.x, clayer/pysertype.c) keeps the serialized XTypes TypeInformation of a topic's
+# type in its sertype, right after Cyclone's ``struct ddsi_sertype``: the Python class (a PyObject
+# pointer), three bools, then ``typeinfo_ser_data`` (pointer) and ``typeinfo_ser_sz`` (uint32), then the
+# type map likewise. Cyclone asks the sertype for that information whenever a reader or writer is
+# created; a sertype that has none makes endpoints that match by type name, as rmw_cyclonedds' do. The
+# fields are found by the class pointer and checked against the bytes the binding computed, so another
+# layout is detected (and the information left in place, with a warning) rather than written over.
+
+_POINTER = ctypes.sizeof(ctypes.c_void_p)
+#: How far into the sertype to look for the class pointer (``struct ddsi_sertype`` is about 80 bytes).
+_SEARCH = 512
+#: Offsets from the class pointer: past it and the three bools (padded to a pointer), the info's data and size.
+_INFO_DATA = 2 * _POINTER
+_INFO_SIZE = 3 * _POINTER
+
+
+@dataclass
+class _Withheld:
+    """Where a sertype's type information was, to put it back."""
+
+    data: ctypes.c_void_p
+    size: ctypes.c_uint32
+    saved_data: int
+    saved_size: int
+
+    def restore(self) -> None:
+        self.data.value = self.saved_data
+        self.size.value = self.saved_size
+
+
+def _sertype_of(ref: int) -> int | None:
+    lib: Any = DDS._dll_handle
+    get = lib.dds_get_entity_sertype
+    get.argtypes = [ctypes.c_int32, ctypes.POINTER(ctypes.c_void_p)]
+    get.restype = ctypes.c_int32
+    pointer = ctypes.c_void_p()
+    if get(ref, ctypes.byref(pointer)) != 0 or not pointer.value:
+        return None
+    return pointer.value
+
+
+def _withhold_type_information(ref: int, registered: type[RawSample]) -> _Withheld | None:
+    """Remove the type information from topic ``ref``'s sertype; None (and a warning) if it cannot be found."""
+    info, _type_map = registered.__idl__._xt_bytedata
+    base = _sertype_of(ref)
+    if base is not None and info:
+        for offset in range(0, _SEARCH, _POINTER):
+            if ctypes.c_void_p.from_address(base + offset).value != id(registered):
+                continue
+            data = ctypes.c_void_p.from_address(base + offset + _INFO_DATA)
+            size = ctypes.c_uint32.from_address(base + offset + _INFO_SIZE)
+            if size.value == len(info) and data.value and ctypes.string_at(data.value, size.value) == info:
+                withheld = _Withheld(data, size, data.value, size.value)
+                size.value = 0
+                data.value = None
+                return withheld
+    _LOG.warning(
+        "%s: this cyclonedds binding's type layout is unknown; the topic announces its type information, "
+        "so peers whose structure differs from costbt's mirror will not match",
+        registered.__idl_typename__,
+    )
+    return None

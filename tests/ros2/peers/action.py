@@ -1,0 +1,231 @@
+"""An ExecuteTask action server and client over plain DDS, as rcl_action lays an action out.
+
+The server's behaviour follows the goal, so a test chooses it by what it sends:
+
+* ``task_id == "reject"``: the goal is rejected;
+* ``action_type == "Fail"``: feedback, then ABORTED with ``message = "failed <task_id>"``;
+* ``action_type == "Hold"``: feedback, then it waits for a cancel (CANCELED, ``"canceled <task_id>"``)
+  for at most :data:`HOLD` seconds (then ABORTED);
+* anything else: feedback (progress 0.5, phase ``"working"``), then SUCCEEDED with ``message`` =
+  ``"done <task_id> <action_type>"`` followed by `` key=value`` per parameter, so a test sees what
+  the server decoded.
+
+Every state change republishes the status array (transient local, so a late reader gets it).
+"""
+
+from __future__ import annotations
+
+import secrets
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import idl
+from .dds import DEFAULT, STATUS, WAIT, ActionTopics, Peer, topic, wait_for
+from .service import Reply, ServiceClient, ServiceServer
+
+#: Seconds a held goal waits for its cancel before it aborts.
+HOLD = 30.0
+_TERMINAL = (idl.STATUS_SUCCEEDED, idl.STATUS_CANCELED, idl.STATUS_ABORTED)
+
+
+@dataclass
+class Goal:
+    """A goal the server accepted: id, request, state, and the get_result requests waiting for it."""
+
+    goal_id: bytes
+    goal: idl.ExecuteTaskGoal
+    stamp: idl.Time
+    status: int = idl.STATUS_ACCEPTED
+    result: idl.ExecuteTaskResult = field(default_factory=idl.ExecuteTaskResult)
+    waiting: list[Reply] = field(default_factory=list)
+    cancel: threading.Event = field(default_factory=threading.Event)
+
+
+def _now() -> idl.Time:
+    ns = time.time_ns()
+    return idl.Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _uuid(goal_id: bytes) -> idl.UUID:
+    return idl.UUID(uuid=list(goal_id))
+
+
+def _id_of(uuid: idl.UUID) -> bytes:
+    return bytes(uuid.uuid)
+
+
+class ActionServer:
+    """Serves ``costbt_interfaces/action/ExecuteTask`` on action ``name``; :attr:`goals` holds what came."""
+
+    def __init__(self, peer: Peer, name: str) -> None:
+        """Create the three services and the two topics."""
+        names = ActionTopics(name)
+        self.goals: dict[bytes, Goal] = {}
+        self._lock = threading.Lock()
+        self._feedback = peer.writer(topic(names.feedback), idl.FeedbackMessage, DEFAULT)
+        self._status = peer.writer(topic(names.status), idl.GoalStatusArray, STATUS)
+        self._services = [
+            ServiceServer(
+                peer, names.service("send_goal"), idl.SendGoalRequest, idl.SendGoalResponse, self._on_send_goal
+            ),
+            ServiceServer(
+                peer, names.service("get_result"), idl.GetResultRequest, idl.GetResultResponse, self._on_get_result
+            ),
+            ServiceServer(
+                peer, names.service("cancel_goal"), idl.CancelGoalRequest, idl.CancelGoalResponse, self._on_cancel
+            ),
+        ]
+        self._publish_status()
+
+    def matched(self) -> bool:
+        """Whether a client is matched on every service."""
+        return all(s.matched() for s in self._services)
+
+    def _on_send_goal(self, request: idl.SendGoalRequest, reply: Reply) -> None:
+        goal_id = _id_of(request.goal_id)
+        accepted = request.goal.task_id != "reject" and goal_id not in self.goals
+        stamp = _now()
+        if accepted:
+            with self._lock:
+                self.goals[goal_id] = Goal(goal_id, request.goal, stamp)
+        reply(idl.SendGoalResponse(accepted=accepted, stamp=stamp))
+        if accepted:
+            self._publish_status()
+            threading.Thread(target=self._execute, args=(self.goals[goal_id],), daemon=True).start()
+
+    def _on_get_result(self, request: idl.GetResultRequest, reply: Reply) -> None:
+        with self._lock:
+            goal = self.goals.get(_id_of(request.goal_id))
+            if goal is not None and goal.status not in _TERMINAL:
+                goal.waiting.append(reply)
+                return
+        if goal is None:
+            reply(idl.GetResultResponse(status=idl.STATUS_UNKNOWN))
+        else:
+            reply(idl.GetResultResponse(status=goal.status, result=goal.result))
+
+    def _on_cancel(self, request: idl.CancelGoalRequest, reply: Reply) -> None:
+        wanted = _id_of(request.goal_info.goal_id)
+        with self._lock:
+            if any(wanted):
+                targets = [self.goals[wanted]] if wanted in self.goals else []
+            else:
+                targets = list(self.goals.values())
+            active = [g for g in targets if g.status not in _TERMINAL]
+            for goal in active:
+                goal.status = idl.STATUS_CANCELING
+                goal.cancel.set()
+        if not targets and any(wanted):
+            code = idl.CANCEL_UNKNOWN_GOAL
+        elif targets and not active:
+            code = idl.CANCEL_TERMINATED
+        else:
+            code = idl.CANCEL_NONE
+        infos = [idl.GoalInfo(goal_id=_uuid(g.goal_id), stamp=g.stamp) for g in active]
+        reply(idl.CancelGoalResponse(return_code=code, goals_canceling=infos))
+        if active:
+            self._publish_status()
+
+    def _execute(self, goal: Goal) -> None:
+        with self._lock:
+            if goal.status == idl.STATUS_ACCEPTED:
+                goal.status = idl.STATUS_EXECUTING
+        self._publish_status()
+        wait_for(self._feedback.get_matched_subscriptions, WAIT)  # so the asking client sees the feedback
+        feedback = idl.ExecuteTaskFeedback(progress=0.5, phase="working")
+        self._feedback.write(idl.FeedbackMessage(goal_id=_uuid(goal.goal_id), feedback=feedback))
+        task, kind = goal.goal.task_id, goal.goal.action_type
+        if kind == "Hold":
+            if goal.cancel.wait(HOLD):
+                self._finish(goal, idl.STATUS_CANCELED, idl.ExecuteTaskResult(False, f"canceled {task}"))
+            else:
+                self._finish(goal, idl.STATUS_ABORTED, idl.ExecuteTaskResult(False, f"never canceled {task}"))
+        elif kind == "Fail":
+            self._finish(goal, idl.STATUS_ABORTED, idl.ExecuteTaskResult(False, f"failed {task}"))
+        else:
+            words = [f"done {task} {kind}", *(f"{p.key}={p.value}" for p in goal.goal.parameters)]
+            self._finish(goal, idl.STATUS_SUCCEEDED, idl.ExecuteTaskResult(True, " ".join(words)))
+
+    def _finish(self, goal: Goal, status: int, result: idl.ExecuteTaskResult) -> None:
+        with self._lock:
+            goal.status, goal.result = status, result
+            waiting, goal.waiting = goal.waiting, []
+        self._publish_status()
+        for reply in waiting:
+            reply(idl.GetResultResponse(status=status, result=result))
+
+    def _publish_status(self) -> None:
+        with self._lock:
+            entries = [
+                idl.GoalStatus(goal_info=idl.GoalInfo(goal_id=_uuid(g.goal_id), stamp=g.stamp), status=g.status)
+                for g in self.goals.values()
+            ]
+            self._status.write(idl.GoalStatusArray(status_list=entries))
+
+
+@dataclass
+class Outcome:
+    """How a goal sent by :class:`ActionClient` went: accepted, final status, result, feedback seen."""
+
+    accepted: bool
+    status: int = idl.STATUS_UNKNOWN
+    result: idl.ExecuteTaskResult | None = None
+    feedback: list[idl.ExecuteTaskFeedback] = field(default_factory=list)
+
+
+class ActionClient:
+    """Sends ExecuteTask goals to action ``name`` and collects feedback, status and the result."""
+
+    def __init__(self, peer: Peer, name: str) -> None:
+        """Create the three service clients and the two subscriptions."""
+        names = ActionTopics(name)
+        self._send = ServiceClient(peer, names.service("send_goal"), idl.SendGoalRequest, idl.SendGoalResponse)
+        self._result = ServiceClient(peer, names.service("get_result"), idl.GetResultRequest, idl.GetResultResponse)
+        self._cancel = ServiceClient(peer, names.service("cancel_goal"), idl.CancelGoalRequest, idl.CancelGoalResponse)
+        self.feedback: dict[bytes, list[idl.ExecuteTaskFeedback]] = {}
+        self.statuses: dict[bytes, int] = {}
+        self._feedback_reader = peer.reader(topic(names.feedback), idl.FeedbackMessage, DEFAULT, self._on_feedback)
+        self._status_reader = peer.reader(topic(names.status), idl.GoalStatusArray, STATUS, self._on_status)
+
+    def _on_feedback(self, reader: Any) -> None:
+        for message in reader.take(N=64):
+            if isinstance(message, idl.FeedbackMessage):
+                self.feedback.setdefault(_id_of(message.goal_id), []).append(message.feedback)
+
+    def _on_status(self, reader: Any) -> None:
+        for message in reader.take(N=64):
+            if isinstance(message, idl.GoalStatusArray):
+                for entry in message.status_list:
+                    self.statuses[_id_of(entry.goal_info.goal_id)] = entry.status
+
+    def wait_for_server(self, timeout: float = WAIT) -> bool:
+        """Whether a server matched all three services (and the feedback topic) within ``timeout``."""
+        services = (self._send, self._result, self._cancel)
+        return all(s.wait_for_service(timeout) for s in services) and wait_for(
+            self._feedback_reader.get_matched_publications, timeout
+        )
+
+    def send_goal(self, goal: idl.ExecuteTaskGoal, timeout: float = WAIT) -> tuple[bytes, bool]:
+        """Send ``goal``; its new id and whether the server accepted it."""
+        goal_id = secrets.token_bytes(16)
+        response = self._send.call(idl.SendGoalRequest(goal_id=_uuid(goal_id), goal=goal), timeout)
+        return goal_id, bool(response.accepted)
+
+    def result(self, goal_id: bytes, timeout: float = WAIT) -> tuple[int, idl.ExecuteTaskResult]:
+        """Ask for goal ``goal_id``'s result (answered when it ends): status and result."""
+        response = self._result.call(idl.GetResultRequest(goal_id=_uuid(goal_id)), timeout)
+        return int(response.status), response.result
+
+    def cancel(self, goal_id: bytes, timeout: float = WAIT) -> idl.CancelGoalResponse:
+        """Ask to cancel goal ``goal_id``; the server's answer."""
+        return self._cancel.call(idl.CancelGoalRequest(goal_info=idl.GoalInfo(goal_id=_uuid(goal_id))), timeout)
+
+    def run(self, goal: idl.ExecuteTaskGoal, timeout: float = WAIT) -> Outcome:
+        """Send ``goal`` and, if accepted, wait for its result."""
+        goal_id, accepted = self.send_goal(goal, timeout)
+        if not accepted:
+            return Outcome(False)
+        status, result = self.result(goal_id, timeout)
+        return Outcome(True, status, result, list(self.feedback.get(goal_id, [])))
