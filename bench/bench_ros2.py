@@ -1,18 +1,29 @@
 #!/usr/bin/env python3
-"""ExecuteTask goal → result round trips over loopback DDS (``make bench``).
+"""ROS 2 transport latencies over loopback DDS (``make bench``).
 
-A robot process (this script with ``--serve``, a separate DDS participant in its own process)
-serves ``/costbt/execute_task`` and ends every goal at once, and echoes ``/bench/ping`` on
-``/bench/pong``. The bench process then times, in the same run and on the same private domain:
+Three processes on one private domain, Cyclone bound to the loopback interface:
 
-* ``goal→result``: ``send_goal_async`` until the result arrives: send_goal request and reply,
-  get_result request and (after the goal ends) its reply, with the status updates between;
-* ``topic ping``: one ``std_msgs/Bool`` published and its echo received, the DDS floor under a
-  single request/reply.
+* a robot process (this script with ``--serve``): costbt's own ``ActionServer`` on
+  ``/costbt/execute_task`` (one feedback, then success, for every goal), an echo of
+  ``/bench/ping`` on ``/bench/pong``, and, for every ``/bench/pose_ping``, a
+  ``geometry_msgs/PoseStamped`` on ``/costbt/robot/pose`` whose x is the round number (it notes the
+  monotonic time just before each publish and reports the times when its standard input closes);
+* an independent test server (``tests/ros2/peers``: plain Cyclone DDS, hand-written types, no costbt
+  code) serving the same action type on ``/bench/peer_task``, with the same one feedback and success;
+* this process, which times, with costbt's ``ActionClient``, ``Subscription`` and ``WorldState``:
 
-Prints median and p99 in milliseconds and the goal / ping ratio of the medians; ``--json PATH``
-also writes the records. Cyclone is bound to the loopback interface (``CYCLONEDDS_URI``) and the
-domain is private (``--domain``, default 201). Never asserts a time.
+  - ``goal→result``: ``send_goal_async`` until the result has arrived (send_goal request and
+    reply, get_result request and reply, the status and feedback between), against each server;
+  - ``topic→callback``: the robot's pose publish until costbt's subscription callback runs here;
+  - ``topic→blackboard``: the same publish until the position is in the ``WorldState`` snapshot
+    and written to a tree's root blackboard (``write_world``), as a tick would read it;
+  - ``topic ping``: one ``std_msgs/Bool`` out and its echo back, the DDS floor of a round trip.
+
+  The topic latencies are one way, from the robot's clock to this process's: both read the
+  system-wide monotonic clock.
+
+Prints a table of median and p99 in milliseconds; ``--json PATH`` also writes the records. The
+domain is ``--domain`` (default 201) with a discovery tag of this run. Never asserts a time.
 """
 
 from __future__ import annotations
@@ -20,45 +31,67 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import statistics
 import subprocess
 import sys
 import threading
 import time
+import uuid
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+PEERS_DIR = ROOT / "tests" / "ros2"
 
-LOOPBACK_URI = (
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces>"
-    "</General></Domain></CycloneDDS>"
-)
 ACTION = "/costbt/execute_task"
+PEER_ACTION = "/bench/peer_task"
+ROBOT_POSE = "/costbt/robot/pose"
+#: Seconds to wait for one reply or sample before the round counts as lost.
+ROUND_TIMEOUT = 5.0
+
+
+def _loopback_uri(tag: str) -> str:
+    return (
+        "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces></General>"
+        f"<Discovery><Tag>{tag}</Tag></Discovery></Domain></CycloneDDS>"
+    )
 
 
 def _serve(domain: int) -> None:
-    """The robot side: end every goal at once; echo pings. Runs until SIGTERM."""
+    """The robot side (see the module docstring); on stdin's end, prints the pose send times as JSON."""
+    from costbt_backends.ros2 import qos as ros_qos
     from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
     from costbt_backends.ros2.interfaces import load_types
     from costbt_backends.ros2.node import Ros2Node
 
     types = load_types()
     a = types.execute_task
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    sent: dict[int, int] = {}
     with Ros2Node("bench_robot", types=types, domain_id=domain) as node:
 
         def execute(handle: ServerGoalHandle) -> None:
+            handle.publish_feedback(types.message(a.feedback, progress=1.0, phase="done"))
             handle.succeed(types.message(a.result, success=True, message=handle.goal.task_id))
 
         ActionServer(node, ACTION, a, execute)
         pong = node.publisher("/bench/pong", "std_msgs/msg/Bool")
         node.subscription("/bench/ping", "std_msgs/msg/Bool", pong.publish)
+        pose = node.publisher(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", ros_qos.SENSOR_DATA)
+        counter = iter(range(1, 1 << 30))
+
+        def publish_pose(_message: Any) -> None:
+            number = next(counter)
+            position = types.message("geometry_msgs/msg/Point", x=float(number), y=0.0, z=0.0)
+            message = types.default("geometry_msgs/msg/PoseStamped")
+            message.pose.position = position
+            sent[number] = time.monotonic_ns()
+            pose.publish(message)
+
+        node.subscription("/bench/pose_ping", "std_msgs/msg/Bool", publish_pose)
         print("ready", flush=True)
-        stop.wait()
+        sys.stdin.read()
+    print(json.dumps(sent), flush=True)
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -66,47 +99,158 @@ def _percentile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(round(q * (len(ordered) - 1))))]
 
 
-def _measure(domain: int, rounds: int, warmup: int) -> dict[str, Any]:
+def _summary(values: list[float]) -> dict[str, float]:
+    return {"median": statistics.median(values), "p99": _percentile(values, 0.99), "n": len(values)}
+
+
+def _goal_round_trips(node: Any, types: Any, name: str, rounds: int, warmup: int) -> list[float]:
     from costbt_backends.ros2.action_client import ActionClient
+
+    a = types.execute_task
+    client = ActionClient(node, name, a)
+    if not client.wait_for_server(10.0):
+        raise SystemExit(f"bench_ros2: no action server on {name} within 10 s")
+    goal = types.message(a.goal, task_id="gear1", action_type="PickAndPlace", parameters=[])
+    times: list[float] = []
+    for i in range(warmup + rounds):
+        start = time.perf_counter()
+        handle = client.send_goal_async(goal).result(timeout=ROUND_TIMEOUT)
+        handle.result.result(timeout=ROUND_TIMEOUT)
+        if i >= warmup:
+            times.append((time.perf_counter() - start) * 1e3)
+    return times
+
+
+def _wait_matched(matched: Any) -> None:
+    deadline = time.monotonic() + 10.0
+    while matched() == 0 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.2)  # let the other direction match too
+
+
+def _ping_round_trips(node: Any, types: Any, rounds: int, warmup: int) -> list[float]:
+    pongs = threading.Semaphore(0)
+    node.subscription("/bench/pong", "std_msgs/msg/Bool", lambda _m: pongs.release())
+    ping = node.publisher("/bench/ping", "std_msgs/msg/Bool")
+    _wait_matched(ping.matched)
+    message = types.message("std_msgs/msg/Bool", data=True)
+    times: list[float] = []
+    for i in range(warmup + rounds):
+        start = time.perf_counter()
+        ping.publish(message)
+        if not pongs.acquire(timeout=ROUND_TIMEOUT):
+            raise SystemExit("bench_ros2: a ping was not echoed within 5 s")
+        if i >= warmup:
+            times.append((time.perf_counter() - start) * 1e3)
+    return times
+
+
+def _topic_arrivals(node: Any, types: Any, rounds: int) -> tuple[dict[int, int], dict[int, int]]:
+    """Per pose number: when costbt's callback ran, and when the blackboard held it (monotonic ns)."""
+    from costbt_backends.ros2 import qos as ros_qos
+    from costbt_backends.ros2.feed import write_world
+    from costbt_backends.ros2.world import WorldState
+    from costbt_dsl.cost.world import ROBOT_POSITION
+    from costbt_dsl.runtime.blackboard import Blackboard
+
+    called: dict[int, int] = {}
+
+    def on_pose(message: Any) -> None:
+        called[int(message.pose.position.x)] = time.monotonic_ns()
+
+    world = WorldState(node)
+    node.subscription(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", on_pose, ros_qos.SENSOR_DATA)
+    trigger = node.publisher("/bench/pose_ping", "std_msgs/msg/Bool")
+    _wait_matched(trigger.matched)
+    bb = Blackboard()
+    message = types.message("std_msgs/msg/Bool", data=True)
+    on_board: dict[int, int] = {}
+    for number in range(1, rounds + 1):
+        version = world.version()
+        trigger.publish(message)
+        deadline = time.monotonic() + ROUND_TIMEOUT
+        while time.monotonic() < deadline:
+            version = world.wait_for_update(version, ROUND_TIMEOUT)
+            snapshot = world.snapshot()
+            if snapshot.robot_position is not None and snapshot.robot_position[0] >= number:
+                write_world(bb, snapshot)
+                seen = bb.get(ROBOT_POSITION)
+                if isinstance(seen, list) and int(seen[0]) == number:
+                    on_board[number] = time.monotonic_ns()
+                break
+    return called, on_board
+
+
+def _one_way(sent: dict[int, int], arrived: dict[int, int], warmup: int) -> list[float]:
+    return [(arrived[n] - sent[n]) / 1e6 for n in sorted(arrived) if n > warmup and n in sent]
+
+
+def _start(command: list[str], cwd: Path | None = None) -> subprocess.Popen[str]:
+    process = subprocess.Popen(command, cwd=cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert process.stdout is not None
+    if process.stdout.readline().strip() != "ready":
+        process.kill()
+        raise SystemExit(f"bench_ros2: {' '.join(command)} failed to start")
+    return process
+
+
+def _stop(process: subprocess.Popen[str]) -> str:
+    assert process.stdin is not None and process.stdout is not None
+    process.stdin.close()
+    out = process.stdout.read()
+    process.wait(timeout=10)
+    return out
+
+
+def _measure(domain: int, rounds: int, warmup: int) -> dict[str, Any]:
     from costbt_backends.ros2.interfaces import load_types
     from costbt_backends.ros2.node import Ros2Node
 
+    robot = _start([sys.executable, __file__, "--serve", "--domain", str(domain)])
+    peer = _start([sys.executable, "-m", "peers", "action", "--name", PEER_ACTION], cwd=PEERS_DIR)
     types = load_types()
-    a = types.execute_task
-    with Ros2Node("bench_tree", types=types, domain_id=domain) as node:
-        client = ActionClient(node, ACTION, a)
-        if not client.wait_for_server(10.0):
-            raise SystemExit("bench_ros2: the robot process did not come up within 10 s")
-        goal = types.message(a.goal, task_id="gear1", action_type="PickAndPlace", parameters=[])
-        goal_ms: list[float] = []
-        for i in range(warmup + rounds):
-            start = time.perf_counter()
-            handle = client.send_goal_async(goal).result(timeout=10.0)
-            handle.result.result(timeout=10.0)
-            if i >= warmup:
-                goal_ms.append((time.perf_counter() - start) * 1e3)
-
-        pongs = threading.Semaphore(0)
-        node.subscription("/bench/pong", "std_msgs/msg/Bool", lambda _m: pongs.release())
-        ping = node.publisher("/bench/ping", "std_msgs/msg/Bool")
-        deadline = time.monotonic() + 10.0
-        while ping.matched() == 0 and time.monotonic() < deadline:
-            time.sleep(0.01)
-        time.sleep(0.2)  # let the echo path match both ways
-        message = types.message("std_msgs/msg/Bool", data=True)
-        ping_ms: list[float] = []
-        for i in range(warmup + rounds):
-            start = time.perf_counter()
-            ping.publish(message)
-            if not pongs.acquire(timeout=10.0):
-                raise SystemExit("bench_ros2: a ping was not echoed within 10 s")
-            if i >= warmup:
-                ping_ms.append((time.perf_counter() - start) * 1e3)
+    try:
+        with Ros2Node("bench_tree", types=types, domain_id=domain) as node:
+            own = _goal_round_trips(node, types, ACTION, rounds, warmup)
+            independent = _goal_round_trips(node, types, PEER_ACTION, rounds, warmup)
+            ping = _ping_round_trips(node, types, rounds, warmup)
+            called, on_board = _topic_arrivals(node, types, warmup + rounds)
+    finally:
+        _stop(peer)
+        sent = {int(k): v for k, v in json.loads(_stop(robot).strip().splitlines()[-1]).items()}
+    lost = warmup + rounds - len(on_board)
     return {
         "rounds": rounds,
-        "goal_result_ms": {"median": statistics.median(goal_ms), "p99": _percentile(goal_ms, 0.99)},
-        "topic_ping_ms": {"median": statistics.median(ping_ms), "p99": _percentile(ping_ms, 0.99)},
+        "goal_result_ms": _summary(own),
+        "goal_result_independent_ms": _summary(independent),
+        "topic_callback_ms": _summary(_one_way(sent, called, warmup)),
+        "topic_blackboard_ms": _summary(_one_way(sent, on_board, warmup)),
+        "topic_ping_ms": _summary(ping),
+        "topic_samples_lost": lost,
     }
+
+
+ROWS = (
+    ("goal→result, costbt's ActionServer", "goal_result_ms"),
+    ("goal→result, independent test server", "goal_result_independent_ms"),
+    ("topic→callback (one way)", "topic_callback_ms"),
+    ("topic→blackboard (one way)", "topic_blackboard_ms"),
+    ("topic ping (Bool round trip)", "topic_ping_ms"),
+)
+
+
+def _table(record: dict[str, Any]) -> str:
+    width = max(len(label) for label, _key in ROWS)
+    lines = [
+        f"ros2 over loopback DDS, {record['rounds']} rounds; servers and publisher in their own processes",
+        f"  {'measure':<{width}}   median ms      p99 ms",
+    ]
+    for label, key in ROWS:
+        row = record[key]
+        lines.append(f"  {label:<{width}}   {row['median']:9.3f}   {row['p99']:9.3f}")
+    if record["topic_samples_lost"]:
+        lines.append(f"  ({record['topic_samples_lost']} best-effort pose samples lost, not counted)")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -118,29 +262,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_URI)
+    os.environ.setdefault("CYCLONEDDS_URI", _loopback_uri(f"costbt-bench-{uuid.uuid4().hex[:12]}"))
     os.environ.setdefault("COSTBT_INTERFACES_DIR", str(ROOT / "backends" / "costbt_interfaces"))
+    os.environ["ROS_DOMAIN_ID"] = str(args.domain)
     if args.serve:
         _serve(args.domain)
         return 0
-    robot = subprocess.Popen(
-        [sys.executable, __file__, "--serve", "--domain", str(args.domain)],
-        stdout=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert robot.stdout is not None
-        if robot.stdout.readline().strip() != "ready":
-            raise SystemExit("bench_ros2: the robot process failed to start")
-        record = _measure(args.domain, args.rounds, args.warmup)
-    finally:
-        robot.terminate()
-        robot.wait(timeout=10)
-    goal, ping = record["goal_result_ms"], record["topic_ping_ms"]
-    print(f"ros2 loopback, {args.rounds} rounds (robot in its own process)")
-    print(f"  goal→result   median {goal['median']:7.3f} ms   p99 {goal['p99']:7.3f} ms")
-    print(f"  topic ping    median {ping['median']:7.3f} ms   p99 {ping['p99']:7.3f} ms")
-    print(f"  goal / ping   {goal['median'] / ping['median']:.1f}x")
+    record = _measure(args.domain, args.rounds, args.warmup)
+    print(_table(record))
     if args.json is not None:
         args.json.write_text(json.dumps(record, indent=2) + "\n")
     return 0
