@@ -378,3 +378,50 @@ class _peer_process:  # noqa: N801 - used as a context manager, like open()
         except subprocess.TimeoutExpired:
             self.process.kill()
             self.process.wait()
+
+
+# --- the withheld type information: topics sharing a type, nodes made again, a binding of unknown layout
+
+
+def test_one_type_on_many_topics_and_nodes(make_node: MakeNode, peer: Peer, types: RosTypes) -> None:
+    """Each topic registers its own type with Cyclone, so topics and nodes sharing a ROS type all work."""
+    first = make_node("first")
+    for name in ("/a", "/b"):
+        first.publisher(name, "std_msgs/msg/String")
+    subscribers = [PeerSubscriber(peer, name, idl.String) for name in ("/a", "/b")]
+    first.close()
+    second = make_node("second")  # the same types again, after the first node's topics are gone
+    publishers = [second.publisher(name, "std_msgs/msg/String") for name in ("/a", "/b")]
+    for publisher, subscriber in zip(publishers, subscribers, strict=True):
+        assert wait_until(publisher.matched) and wait_until(subscriber.matched)
+        publisher.publish(types.message("std_msgs/msg/String", data=publisher.name))
+    assert [[s.data for s in sub.wait_for(1)] for sub in subscribers] == [["/a"], ["/b"]]
+
+
+def test_unknown_binding_layout_keeps_type_information_with_a_warning(
+    make_node: MakeNode, types: RosTypes, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Where the sertype's fields cannot be found, nothing is written over: the topic works as before."""
+    from costbt_backends.ros2 import wire
+
+    monkeypatch.setattr(wire, "_SEARCH", 0)
+    inbox = Inbox()
+    with caplog.at_level("WARNING", logger=wire.__name__):
+        make_node("tree").subscription("/kept", "std_msgs/msg/String", inbox)
+        pub = make_node("robot").publisher("/kept", "std_msgs/msg/String")
+    assert "std_msgs::msg::dds_::String_: this cyclonedds binding's type layout is unknown" in caplog.text
+    assert wait_until(pub.matched)
+    pub.publish(types.message("std_msgs/msg/String", data="still works"))
+    assert [m.data for m in inbox.wait_for(1)] == ["still works"]
+
+
+def test_peers_share_no_code_with_costbt() -> None:
+    """The peers import nothing from costbt (so what they decode is what the definitions say, not what costbt says)."""
+    import ast
+
+    for path in sorted((HERE / "peers").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            if isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            assert not [n for n in names if n.startswith("costbt")], f"{path.name} imports {names}"
