@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
 from peers import idl
+from peers.action import FIBONACCI, fibonacci
 from peers.action import ActionClient as PeerActionClient
 from peers.action import ActionServer as PeerActionServer
 from peers.dds import SENSOR_DATA, Peer
@@ -40,11 +41,12 @@ HERE = Path(__file__).resolve().parent
 PEER_INTERFACES = HERE / "peers" / "interfaces"
 ACTION = "/costbt/execute_task"
 TRIGGER = "std_srvs/srv/Trigger"
+FIBONACCI_TYPE = "example_interfaces/action/Fibonacci"
 
 
 @pytest.fixture(scope="module")
 def types(interfaces_dir: Path) -> RosTypes:
-    """costbt's interfaces plus std_srvs/srv/Trigger (the peers' own copy of its definition)."""
+    """costbt's interfaces plus std_srvs/srv/Trigger and example_interfaces/action/Fibonacci (the peers' copies)."""
     return load_types(interfaces_dir, paths=[PEER_INTERFACES])
 
 
@@ -144,6 +146,18 @@ def test_plain_topic_peer_with_another_structure_matches_by_name(
     assert [m.data for m in inbox.wait_for(1)] == ["hello from a peer"]
 
 
+def test_peer_with_another_type_name_does_not_match(make_node: MakeNode, peer: Peer, types: RosTypes) -> None:
+    """Regression (the other way round): an equal structure under another type name matched; rmw keeps it apart."""
+    inbox, inconsistent = Inbox(), Inbox()
+    node = make_node("tree")
+    sub = node.subscription("/chatter", "std_msgs/msg/String", inbox)
+    node.watch_inconsistent("/chatter", "std_msgs/msg/String", inconsistent)
+    pub = PeerPublisher(peer, "/chatter", idl.OtherText)
+    assert inconsistent.wait_for(1) == ["/chatter"], "costbt never saw the peer's publication"
+    pub.publish(idl.OtherText("not a String"))
+    assert (pub.matched(), sub.matched(), inbox.items) == (0, 0, [])
+
+
 # --- costbt's clients against the independent servers
 
 
@@ -187,6 +201,24 @@ def test_costbt_action_client_cancels_a_peer_goal(make_node: MakeNode, peer: Pee
     outcome = handle.result.result(timeout=WAIT)
     assert outcome.status == GoalStatus.CANCELED and outcome.result.message == "canceled gear3"
     assert server.goals[handle.goal_id].status == idl.STATUS_CANCELED
+
+
+def test_costbt_action_client_against_peer_fibonacci_server(make_node: MakeNode, peer: Peer, types: RosTypes) -> None:
+    """Any action type, not only costbt's: sequences in the result and the feedback, a rejection."""
+    PeerActionServer(peer, "/fibonacci", FIBONACCI, fibonacci)
+    a = types.action(FIBONACCI_TYPE)
+    feedback = Inbox()
+    client = ActionClient(make_node("tree"), "/fibonacci", a, feedback)
+    assert client.wait_for_server(WAIT)
+    handle = client.send_goal(types.message(a.goal, order=7), timeout=WAIT)
+    outcome = handle.result.result(timeout=WAIT)
+    assert outcome.status == GoalStatus.SUCCEEDED
+    assert list(outcome.result.sequence) == [1, 1, 2, 3, 5, 8, 13]
+    seen = [list(f.sequence) for _goal_id, f in feedback.wait_for(7)]
+    assert seen == [[1, 1, 2, 3, 5, 8, 13][:n] for n in range(1, 8)]
+    assert not client.send_goal(types.message(a.goal, order=-1), timeout=WAIT).accepted
+    aborted = client.send_goal(types.message(a.goal, order=47), timeout=WAIT).result.result(timeout=WAIT)
+    assert aborted.status == GoalStatus.ABORTED and list(aborted.result.sequence) == []
 
 
 def test_costbt_service_client_against_peer_subprocess(make_node: MakeNode, types: RosTypes) -> None:
@@ -253,6 +285,27 @@ def test_peer_action_client_cancels_a_costbt_goal(make_node: MakeNode, peer: Pee
     assert client.result(goal_id) == (idl.STATUS_CANCELED, idl.ExecuteTaskResult(False, "stopped"))
     unknown = client.result(b"\x01" * 16)
     assert unknown[0] == idl.STATUS_UNKNOWN
+
+
+def test_peer_fibonacci_client_against_costbt_server(make_node: MakeNode, peer: Peer, types: RosTypes) -> None:
+    a = types.action(FIBONACCI_TYPE)
+
+    def execute(handle: ServerGoalHandle) -> None:
+        numbers: list[int] = []
+        for _ in range(handle.goal.order):
+            numbers.append(1 if len(numbers) < 2 else numbers[-1] + numbers[-2])
+            handle.publish_feedback(types.message(a.feedback, sequence=np.array(numbers, dtype=np.int32)))
+        handle.succeed(types.message(a.result, sequence=np.array(numbers, dtype=np.int32)))
+
+    ActionServer(make_node("robot"), "/fibonacci", a, execute)
+    client = PeerActionClient(peer, "/fibonacci", FIBONACCI)
+    assert client.wait_for_server()
+    outcome = client.run(idl.FibonacciGoal(order=5))
+    assert (outcome.accepted, outcome.status) == (True, idl.STATUS_SUCCEEDED)
+    assert outcome.result == idl.FibonacciResult([1, 1, 2, 3, 5])
+    (goal_id,) = client.feedback
+    assert wait_until(lambda: len(client.feedback[goal_id]) == 5)
+    assert [list(f.sequence) for f in client.feedback[goal_id]] == [[1, 1, 2, 3, 5][:n] for n in range(1, 6)]
 
 
 def test_peer_service_client_against_costbt_server(make_node: MakeNode, peer: Peer, types: RosTypes) -> None:

@@ -1,6 +1,7 @@
 """Run one peer as its own process: ``python -m peers KIND [--name NAME] [--text TEXT]``.
 
-Kinds: ``action`` (an ExecuteTask server on ``--name``, default ``/costbt/execute_task``), ``trigger``
+Kinds: ``action`` (an ExecuteTask server on ``--name``, default ``/costbt/execute_task``),
+``fibonacci`` (an example_interfaces/action/Fibonacci server, default ``/fibonacci``), ``trigger``
 (a std_srvs/srv/Trigger server on ``--name``, default ``/trigger``, answering ``success=True``,
 ``message=--text``), ``chatter`` (publishes std_msgs/msg/String ``--text`` on ``--name`` every 20 ms),
 ``battery`` (publishes a sensor_msgs/msg/BatteryState on ``--name`` every 20 ms), ``echo`` (prints
@@ -16,13 +17,14 @@ import sys
 import threading
 
 from . import idl
-from .action import ActionServer
+from .action import FIBONACCI, ActionServer, fibonacci
 from .dds import SENSOR_DATA, Peer, topic
 from .service import Reply, ServiceServer
 from .topics import Publisher
 
 _DEFAULT_NAMES = {
     "action": "/costbt/execute_task",
+    "fibonacci": "/fibonacci",
     "trigger": "/trigger",
     "chatter": "/chatter",
     "battery": "/battery_state",
@@ -62,6 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.kind == "action":
             ActionServer(peer, name)
+        elif args.kind == "fibonacci":
+            ActionServer(peer, name, FIBONACCI, fibonacci)
         elif args.kind == "trigger":
 
             def trigger(_request: idl.TriggerRequest, reply: Reply) -> None:

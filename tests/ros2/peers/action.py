@@ -1,6 +1,8 @@
-"""An ExecuteTask action server and client over plain DDS, as rcl_action lays an action out.
+"""An action server and client over plain DDS, as rcl_action lays an action out.
 
-The server's behaviour follows the goal, so a test chooses it by what it sends:
+An action's structs come as an :class:`ActionIdl` (:data:`EXECUTE_TASK`, :data:`FIBONACCI`); what
+the server does with a goal is a :data:`Behaviour`. The default, :func:`execute_task`, follows the
+ExecuteTask goal, so a test chooses it by what it sends:
 
 * ``task_id == "reject"``: the goal is rejected;
 * ``action_type == "Fail"``: feedback, then ABORTED with ``message = "failed <task_id>"``;
@@ -10,7 +12,9 @@ The server's behaviour follows the goal, so a test chooses it by what it sends:
   ``"done <task_id> <action_type>"`` followed by `` key=value`` per parameter, so a test sees what
   the server decoded.
 
-Every state change republishes the status array (transient local, so a late reader gets it).
+:func:`fibonacci` answers ``order`` numbers with one feedback per number (a negative order is
+rejected, an order above 46 aborts: it would overflow int32). Every state change republishes the
+status array (transient local, so a late reader gets it).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 import secrets
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,17 +35,96 @@ HOLD = 30.0
 _TERMINAL = (idl.STATUS_SUCCEEDED, idl.STATUS_CANCELED, idl.STATUS_ABORTED)
 
 
+@dataclass(frozen=True)
+class ActionIdl:
+    """The structs of one action type (rosidl's derived types, header members flat)."""
+
+    goal: type
+    result: type
+    feedback: type
+    send_goal_request: type
+    send_goal_response: type
+    get_result_request: type
+    get_result_response: type
+    feedback_message: type
+
+
+EXECUTE_TASK = ActionIdl(
+    idl.ExecuteTaskGoal,
+    idl.ExecuteTaskResult,
+    idl.ExecuteTaskFeedback,
+    idl.SendGoalRequest,
+    idl.SendGoalResponse,
+    idl.GetResultRequest,
+    idl.GetResultResponse,
+    idl.FeedbackMessage,
+)
+FIBONACCI = ActionIdl(
+    idl.FibonacciGoal,
+    idl.FibonacciResult,
+    idl.FibonacciFeedback,
+    idl.FibonacciSendGoalRequest,
+    idl.FibonacciSendGoalResponse,
+    idl.FibonacciGetResultRequest,
+    idl.FibonacciGetResultResponse,
+    idl.FibonacciFeedbackMessage,
+)
+
+
 @dataclass
 class Goal:
     """A goal the server accepted: id, request, state, and the get_result requests waiting for it."""
 
     goal_id: bytes
-    goal: idl.ExecuteTaskGoal
+    goal: Any
     stamp: idl.Time
+    result: Any
     status: int = idl.STATUS_ACCEPTED
-    result: idl.ExecuteTaskResult = field(default_factory=idl.ExecuteTaskResult)
     waiting: list[Reply] = field(default_factory=list)
     cancel: threading.Event = field(default_factory=threading.Event)
+
+
+@dataclass(frozen=True)
+class Behaviour:
+    """What a server does: ``accept(goal)``, and ``run(goal, feedback, cancel) -> (status, result)``.
+
+    ``run`` is called on the goal's own thread; ``feedback(message)`` publishes a feedback message,
+    ``cancel`` is set when a cancel request was accepted for the goal.
+    """
+
+    accept: Callable[[Any], bool]
+    run: Callable[[Any, Callable[[Any], None], threading.Event], tuple[int, Any]]
+
+
+def _execute_task_run(goal: Any, feedback: Callable[[Any], None], cancel: threading.Event) -> tuple[int, Any]:
+    feedback(idl.ExecuteTaskFeedback(progress=0.5, phase="working"))
+    task, kind = goal.task_id, goal.action_type
+    if kind == "Hold":
+        if cancel.wait(HOLD):
+            return idl.STATUS_CANCELED, idl.ExecuteTaskResult(False, f"canceled {task}")
+        return idl.STATUS_ABORTED, idl.ExecuteTaskResult(False, f"never canceled {task}")
+    if kind == "Fail":
+        return idl.STATUS_ABORTED, idl.ExecuteTaskResult(False, f"failed {task}")
+    words = [f"done {task} {kind}", *(f"{p.key}={p.value}" for p in goal.parameters)]
+    return idl.STATUS_SUCCEEDED, idl.ExecuteTaskResult(True, " ".join(words))
+
+
+def _fibonacci_run(goal: Any, feedback: Callable[[Any], None], cancel: threading.Event) -> tuple[int, Any]:
+    if goal.order > 46:
+        return idl.STATUS_ABORTED, idl.FibonacciResult()
+    numbers: list[int] = []
+    for _ in range(goal.order):
+        if cancel.is_set():
+            return idl.STATUS_CANCELED, idl.FibonacciResult(list(numbers))
+        numbers.append(1 if len(numbers) < 2 else numbers[-1] + numbers[-2])
+        feedback(idl.FibonacciFeedback(list(numbers)))
+    return idl.STATUS_SUCCEEDED, idl.FibonacciResult(numbers)
+
+
+#: ExecuteTask's test behaviour (the module docstring).
+execute_task = Behaviour(lambda goal: goal.task_id != "reject", _execute_task_run)
+#: Fibonacci numbers, one feedback each.
+fibonacci = Behaviour(lambda goal: goal.order >= 0, _fibonacci_run)
 
 
 def _now() -> idl.Time:
@@ -57,21 +141,26 @@ def _id_of(uuid: idl.UUID) -> bytes:
 
 
 class ActionServer:
-    """Serves ``costbt_interfaces/action/ExecuteTask`` on action ``name``; :attr:`goals` holds what came."""
+    """Serves action ``name`` of type ``action`` as ``behaviour`` says; :attr:`goals` holds what came."""
 
-    def __init__(self, peer: Peer, name: str) -> None:
+    def __init__(
+        self, peer: Peer, name: str, action: ActionIdl = EXECUTE_TASK, behaviour: Behaviour = execute_task
+    ) -> None:
         """Create the three services and the two topics."""
         names = ActionTopics(name)
+        self.action = action
+        self.behaviour = behaviour
         self.goals: dict[bytes, Goal] = {}
         self._lock = threading.Lock()
-        self._feedback = peer.writer(topic(names.feedback), idl.FeedbackMessage, DEFAULT)
+        self._feedback = peer.writer(topic(names.feedback), action.feedback_message, DEFAULT)
         self._status = peer.writer(topic(names.status), idl.GoalStatusArray, STATUS)
+        a = action
         self._services = [
             ServiceServer(
-                peer, names.service("send_goal"), idl.SendGoalRequest, idl.SendGoalResponse, self._on_send_goal
+                peer, names.service("send_goal"), a.send_goal_request, a.send_goal_response, self._on_send_goal
             ),
             ServiceServer(
-                peer, names.service("get_result"), idl.GetResultRequest, idl.GetResultResponse, self._on_get_result
+                peer, names.service("get_result"), a.get_result_request, a.get_result_response, self._on_get_result
             ),
             ServiceServer(
                 peer, names.service("cancel_goal"), idl.CancelGoalRequest, idl.CancelGoalResponse, self._on_cancel
@@ -83,28 +172,28 @@ class ActionServer:
         """Whether a client is matched on every service."""
         return all(s.matched() for s in self._services)
 
-    def _on_send_goal(self, request: idl.SendGoalRequest, reply: Reply) -> None:
+    def _on_send_goal(self, request: Any, reply: Reply) -> None:
         goal_id = _id_of(request.goal_id)
-        accepted = request.goal.task_id != "reject" and goal_id not in self.goals
+        accepted = goal_id not in self.goals and bool(self.behaviour.accept(request.goal))
         stamp = _now()
         if accepted:
             with self._lock:
-                self.goals[goal_id] = Goal(goal_id, request.goal, stamp)
-        reply(idl.SendGoalResponse(accepted=accepted, stamp=stamp))
+                self.goals[goal_id] = Goal(goal_id, request.goal, stamp, self.action.result())
+        reply(self.action.send_goal_response(accepted=accepted, stamp=stamp))
         if accepted:
             self._publish_status()
             threading.Thread(target=self._execute, args=(self.goals[goal_id],), daemon=True).start()
 
-    def _on_get_result(self, request: idl.GetResultRequest, reply: Reply) -> None:
+    def _on_get_result(self, request: Any, reply: Reply) -> None:
         with self._lock:
             goal = self.goals.get(_id_of(request.goal_id))
             if goal is not None and goal.status not in _TERMINAL:
                 goal.waiting.append(reply)
                 return
         if goal is None:
-            reply(idl.GetResultResponse(status=idl.STATUS_UNKNOWN))
+            reply(self.action.get_result_response(status=idl.STATUS_UNKNOWN))
         else:
-            reply(idl.GetResultResponse(status=goal.status, result=goal.result))
+            reply(self.action.get_result_response(status=goal.status, result=goal.result))
 
     def _on_cancel(self, request: idl.CancelGoalRequest, reply: Reply) -> None:
         wanted = _id_of(request.goal_info.goal_id)
@@ -134,27 +223,20 @@ class ActionServer:
                 goal.status = idl.STATUS_EXECUTING
         self._publish_status()
         wait_for(self._feedback.get_matched_subscriptions, WAIT)  # so the asking client sees the feedback
-        feedback = idl.ExecuteTaskFeedback(progress=0.5, phase="working")
-        self._feedback.write(idl.FeedbackMessage(goal_id=_uuid(goal.goal_id), feedback=feedback))
-        task, kind = goal.goal.task_id, goal.goal.action_type
-        if kind == "Hold":
-            if goal.cancel.wait(HOLD):
-                self._finish(goal, idl.STATUS_CANCELED, idl.ExecuteTaskResult(False, f"canceled {task}"))
-            else:
-                self._finish(goal, idl.STATUS_ABORTED, idl.ExecuteTaskResult(False, f"never canceled {task}"))
-        elif kind == "Fail":
-            self._finish(goal, idl.STATUS_ABORTED, idl.ExecuteTaskResult(False, f"failed {task}"))
-        else:
-            words = [f"done {task} {kind}", *(f"{p.key}={p.value}" for p in goal.goal.parameters)]
-            self._finish(goal, idl.STATUS_SUCCEEDED, idl.ExecuteTaskResult(True, " ".join(words)))
 
-    def _finish(self, goal: Goal, status: int, result: idl.ExecuteTaskResult) -> None:
+        def feedback(message: Any) -> None:
+            self._feedback.write(self.action.feedback_message(goal_id=_uuid(goal.goal_id), feedback=message))
+
+        status, result = self.behaviour.run(goal.goal, feedback, goal.cancel)
+        self._finish(goal, status, result)
+
+    def _finish(self, goal: Goal, status: int, result: Any) -> None:
         with self._lock:
             goal.status, goal.result = status, result
             waiting, goal.waiting = goal.waiting, []
         self._publish_status()
         for reply in waiting:
-            reply(idl.GetResultResponse(status=status, result=result))
+            reply(self.action.get_result_response(status=status, result=result))
 
     def _publish_status(self) -> None:
         with self._lock:
@@ -171,27 +253,28 @@ class Outcome:
 
     accepted: bool
     status: int = idl.STATUS_UNKNOWN
-    result: idl.ExecuteTaskResult | None = None
-    feedback: list[idl.ExecuteTaskFeedback] = field(default_factory=list)
+    result: Any = None
+    feedback: list[Any] = field(default_factory=list)
 
 
 class ActionClient:
-    """Sends ExecuteTask goals to action ``name`` and collects feedback, status and the result."""
+    """Sends goals of type ``action`` to action ``name`` and collects feedback, status and the result."""
 
-    def __init__(self, peer: Peer, name: str) -> None:
+    def __init__(self, peer: Peer, name: str, action: ActionIdl = EXECUTE_TASK) -> None:
         """Create the three service clients and the two subscriptions."""
         names = ActionTopics(name)
-        self._send = ServiceClient(peer, names.service("send_goal"), idl.SendGoalRequest, idl.SendGoalResponse)
-        self._result = ServiceClient(peer, names.service("get_result"), idl.GetResultRequest, idl.GetResultResponse)
+        self.action = a = action
+        self._send = ServiceClient(peer, names.service("send_goal"), a.send_goal_request, a.send_goal_response)
+        self._result = ServiceClient(peer, names.service("get_result"), a.get_result_request, a.get_result_response)
         self._cancel = ServiceClient(peer, names.service("cancel_goal"), idl.CancelGoalRequest, idl.CancelGoalResponse)
-        self.feedback: dict[bytes, list[idl.ExecuteTaskFeedback]] = {}
+        self.feedback: dict[bytes, list[Any]] = {}
         self.statuses: dict[bytes, int] = {}
-        self._feedback_reader = peer.reader(topic(names.feedback), idl.FeedbackMessage, DEFAULT, self._on_feedback)
+        self._feedback_reader = peer.reader(topic(names.feedback), a.feedback_message, DEFAULT, self._on_feedback)
         self._status_reader = peer.reader(topic(names.status), idl.GoalStatusArray, STATUS, self._on_status)
 
     def _on_feedback(self, reader: Any) -> None:
         for message in reader.take(N=64):
-            if isinstance(message, idl.FeedbackMessage):
+            if isinstance(message, self.action.feedback_message):
                 self.feedback.setdefault(_id_of(message.goal_id), []).append(message.feedback)
 
     def _on_status(self, reader: Any) -> None:
@@ -207,22 +290,22 @@ class ActionClient:
             self._feedback_reader.get_matched_publications, timeout
         )
 
-    def send_goal(self, goal: idl.ExecuteTaskGoal, timeout: float = WAIT) -> tuple[bytes, bool]:
+    def send_goal(self, goal: Any, timeout: float = WAIT) -> tuple[bytes, bool]:
         """Send ``goal``; its new id and whether the server accepted it."""
         goal_id = secrets.token_bytes(16)
-        response = self._send.call(idl.SendGoalRequest(goal_id=_uuid(goal_id), goal=goal), timeout)
+        response = self._send.call(self.action.send_goal_request(goal_id=_uuid(goal_id), goal=goal), timeout)
         return goal_id, bool(response.accepted)
 
-    def result(self, goal_id: bytes, timeout: float = WAIT) -> tuple[int, idl.ExecuteTaskResult]:
+    def result(self, goal_id: bytes, timeout: float = WAIT) -> tuple[int, Any]:
         """Ask for goal ``goal_id``'s result (answered when it ends): status and result."""
-        response = self._result.call(idl.GetResultRequest(goal_id=_uuid(goal_id)), timeout)
+        response = self._result.call(self.action.get_result_request(goal_id=_uuid(goal_id)), timeout)
         return int(response.status), response.result
 
     def cancel(self, goal_id: bytes, timeout: float = WAIT) -> idl.CancelGoalResponse:
         """Ask to cancel goal ``goal_id``; the server's answer."""
         return self._cancel.call(idl.CancelGoalRequest(goal_info=idl.GoalInfo(goal_id=_uuid(goal_id))), timeout)
 
-    def run(self, goal: idl.ExecuteTaskGoal, timeout: float = WAIT) -> Outcome:
+    def run(self, goal: Any, timeout: float = WAIT) -> Outcome:
         """Send ``goal`` and, if accepted, wait for its result."""
         goal_id, accepted = self.send_goal(goal, timeout)
         if not accepted:

@@ -245,3 +245,81 @@ STATUS_UNKNOWN, STATUS_ACCEPTED, STATUS_EXECUTING, STATUS_CANCELING = 0, 1, 2, 3
 STATUS_SUCCEEDED, STATUS_CANCELED, STATUS_ABORTED = 4, 5, 6
 #: action_msgs/srv/CancelGoal return codes.
 CANCEL_NONE, CANCEL_REJECTED, CANCEL_UNKNOWN_GOAL, CANCEL_TERMINATED = 0, 1, 2, 3
+
+
+# --- example_interfaces/action/Fibonacci and what rosidl derives from it
+
+
+@dataclass
+class FibonacciGoal(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_Goal_"):
+    """The goal: int32 order."""
+
+    order: int32 = 0
+
+
+@dataclass
+class FibonacciResult(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_Result_"):
+    """The result: int32[] sequence."""
+
+    sequence: idl_types.sequence[int32] = field(default_factory=list)
+
+
+@dataclass
+class FibonacciFeedback(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_Feedback_"):
+    """The feedback: int32[] sequence (the numbers so far)."""
+
+    sequence: idl_types.sequence[int32] = field(default_factory=list)
+
+
+@dataclass
+class FibonacciSendGoalRequest(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_SendGoal_Request_"):
+    """send_goal request: header, goal_id, goal."""
+
+    client_guid: uint64 = 0
+    sequence: int64 = 0
+    goal_id: UUID = field(default_factory=UUID)
+    goal: FibonacciGoal = field(default_factory=FibonacciGoal)
+
+
+@dataclass
+class FibonacciSendGoalResponse(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_SendGoal_Response_"):
+    """send_goal reply: header, accepted, stamp."""
+
+    client_guid: uint64 = 0
+    sequence: int64 = 0
+    accepted: bool = False
+    stamp: Time = field(default_factory=Time)
+
+
+@dataclass
+class FibonacciGetResultRequest(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_GetResult_Request_"):
+    """get_result request: header, goal_id."""
+
+    client_guid: uint64 = 0
+    sequence: int64 = 0
+    goal_id: UUID = field(default_factory=UUID)
+
+
+@dataclass
+class FibonacciGetResultResponse(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_GetResult_Response_"):
+    """get_result reply: header, status, result."""
+
+    client_guid: uint64 = 0
+    sequence: int64 = 0
+    status: int8 = 0
+    result: FibonacciResult = field(default_factory=FibonacciResult)
+
+
+@dataclass
+class FibonacciFeedbackMessage(IdlStruct, typename="example_interfaces::action::dds_::Fibonacci_FeedbackMessage_"):
+    """The feedback topic's sample: goal_id, feedback."""
+
+    goal_id: UUID = field(default_factory=UUID)
+    feedback: FibonacciFeedback = field(default_factory=FibonacciFeedback)
+
+
+@dataclass
+class OtherText(IdlStruct, typename="other_msgs::msg::dds_::Text_"):
+    """A structure equal to std_msgs/msg/String's under another type name (not a String to ROS 2)."""
+
+    data: str = ""
