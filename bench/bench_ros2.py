@@ -14,9 +14,11 @@ Three processes on one private domain, Cyclone bound to the loopback interface:
 
   - ``goal→result``: ``send_goal_async`` until the result has arrived (send_goal request and
     reply, get_result request and reply, the status and feedback between), against each server;
-  - ``topic→callback``: the robot's pose publish until costbt's subscription callback runs here;
-  - ``topic→blackboard``: the same publish until the position is in the ``WorldState`` snapshot
-    and written to a tree's root blackboard (``write_world``), as a tick would read it;
+  - ``topic→callback``: the robot's pose publish until costbt's subscription callback runs here
+    (a node with only that subscription);
+  - ``topic→blackboard``: a pose publish until the position is in the ``WorldState`` snapshot and
+    written to a tree's root blackboard (``write_world``), as a tick reads it (a node with only the
+    world state's subscriptions; the waiting thread wakes on the world's update);
   - ``topic ping``: one ``std_msgs/Bool`` out and its echo back, the DDS floor of a round trip.
 
   The topic latencies are one way, from the robot's clock to this process's: both read the
@@ -145,44 +147,68 @@ def _ping_round_trips(node: Any, types: Any, rounds: int, warmup: int) -> list[f
     return times
 
 
-def _topic_arrivals(node: Any, types: Any, rounds: int) -> tuple[dict[int, int], dict[int, int]]:
-    """Per pose number: when costbt's callback ran, and when the blackboard held it (monotonic ns)."""
+def _pose_rounds(node: Any, types: Any, rounds: int, arrived: Any) -> None:
+    """Ask the robot for ``rounds`` poses, one at a time; ``arrived(number, timeout)`` waits for each."""
+    trigger = node.publisher("/bench/pose_ping", "std_msgs/msg/Bool")
+    _wait_matched(trigger.matched)
+    message = types.message("std_msgs/msg/Bool", data=True)
+    for _ in range(rounds):
+        trigger.publish(message)
+        arrived(ROUND_TIMEOUT)
+
+
+def _topic_to_callback(domain: int, types: Any, rounds: int) -> dict[int, int]:
+    """Per pose number, when costbt's subscription callback ran here (monotonic ns)."""
     from costbt_backends.ros2 import qos as ros_qos
+    from costbt_backends.ros2.node import Ros2Node
+
+    called: dict[int, int] = {}
+    arrivals = threading.Semaphore(0)
+
+    def on_pose(message: Any) -> None:
+        called[int(message.pose.position.x)] = time.monotonic_ns()
+        arrivals.release()
+
+    with Ros2Node("bench_callback", types=types, domain_id=domain) as node:
+        node.subscription(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", on_pose, ros_qos.SENSOR_DATA)
+        _pose_rounds(node, types, rounds, lambda timeout: arrivals.acquire(timeout=timeout))
+    return called
+
+
+def _topic_to_blackboard(domain: int, types: Any, rounds: int) -> dict[int, int]:
+    """Per pose number, when a tree's root blackboard held it, through the world state (monotonic ns)."""
     from costbt_backends.ros2.feed import write_world
+    from costbt_backends.ros2.node import Ros2Node
     from costbt_backends.ros2.world import WorldState
     from costbt_dsl.cost.world import ROBOT_POSITION
     from costbt_dsl.runtime.blackboard import Blackboard
 
-    called: dict[int, int] = {}
-
-    def on_pose(message: Any) -> None:
-        called[int(message.pose.position.x)] = time.monotonic_ns()
-
-    world = WorldState(node)
-    node.subscription(ROBOT_POSE, "geometry_msgs/msg/PoseStamped", on_pose, ros_qos.SENSOR_DATA)
-    trigger = node.publisher("/bench/pose_ping", "std_msgs/msg/Bool")
-    _wait_matched(trigger.matched)
-    bb = Blackboard()
-    message = types.message("std_msgs/msg/Bool", data=True)
     on_board: dict[int, int] = {}
-    for number in range(1, rounds + 1):
-        version = world.version()
-        trigger.publish(message)
-        deadline = time.monotonic() + ROUND_TIMEOUT
-        while time.monotonic() < deadline:
-            version = world.wait_for_update(version, ROUND_TIMEOUT)
-            snapshot = world.snapshot()
-            if snapshot.robot_position is not None and snapshot.robot_position[0] >= number:
-                write_world(bb, snapshot)
-                seen = bb.get(ROBOT_POSITION)
-                if isinstance(seen, list) and int(seen[0]) == number:
-                    on_board[number] = time.monotonic_ns()
-                break
-    return called, on_board
+    bb = Blackboard()
+    with Ros2Node("bench_blackboard", types=types, domain_id=domain) as node:
+        world = WorldState(node)
+
+        def arrived(timeout: float) -> None:
+            deadline = time.monotonic() + timeout
+            version = world.version()
+            while time.monotonic() < deadline:
+                snapshot = world.snapshot()
+                if snapshot.robot_position is not None and int(snapshot.robot_position[0]) not in on_board:
+                    write_world(bb, snapshot)
+                    seen = bb.get(ROBOT_POSITION)
+                    if isinstance(seen, list):
+                        on_board[int(seen[0])] = time.monotonic_ns()
+                    return
+                version = world.wait_for_update(version, deadline - time.monotonic())
+
+        _pose_rounds(node, types, rounds, arrived)
+    return on_board
 
 
 def _one_way(sent: dict[int, int], arrived: dict[int, int], warmup: int) -> list[float]:
-    return [(arrived[n] - sent[n]) / 1e6 for n in sorted(arrived) if n > warmup and n in sent]
+    """Milliseconds from each publish to its arrival, the first ``warmup`` arrivals left out."""
+    numbers = sorted(n for n in arrived if n in sent)[warmup:]
+    return [(arrived[n] - sent[n]) / 1e6 for n in numbers]
 
 
 def _start(command: list[str], cwd: Path | None = None) -> subprocess.Popen[str]:
@@ -214,11 +240,12 @@ def _measure(domain: int, rounds: int, warmup: int) -> dict[str, Any]:
             own = _goal_round_trips(node, types, ACTION, rounds, warmup)
             independent = _goal_round_trips(node, types, PEER_ACTION, rounds, warmup)
             ping = _ping_round_trips(node, types, rounds, warmup)
-            called, on_board = _topic_arrivals(node, types, warmup + rounds)
+        called = _topic_to_callback(domain, types, warmup + rounds)
+        on_board = _topic_to_blackboard(domain, types, warmup + rounds)
     finally:
         _stop(peer)
         sent = {int(k): v for k, v in json.loads(_stop(robot).strip().splitlines()[-1]).items()}
-    lost = warmup + rounds - len(on_board)
+    lost = 2 * (warmup + rounds) - len(called) - len(on_board)
     return {
         "rounds": rounds,
         "goal_result_ms": _summary(own),
