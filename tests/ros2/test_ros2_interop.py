@@ -132,7 +132,11 @@ def test_costbt_endpoints_announce_no_type_information(make_node: MakeNode, peer
     assert {key: found[key].type_id is None for key in wanted} == {key: key[0] != "rt/peer_chatter" for key in wanted}
 
 
-@pytest.mark.parametrize("struct", [idl.RenamedString, idl.AppendableString], ids=["renamed-member", "appendable"])
+@pytest.mark.parametrize(
+    "struct",
+    [idl.RenamedString, idl.AppendableString, idl.BoundedString],
+    ids=["renamed-member", "appendable", "bounded"],
+)
 def test_plain_topic_peer_with_another_structure_matches_by_name(
     make_node: MakeNode, peer: Peer, types: RosTypes, struct: type
 ) -> None:
@@ -144,6 +148,26 @@ def test_plain_topic_peer_with_another_structure_matches_by_name(
     assert wait_until(sub.matched)
     pub.publish(struct("hello from a peer"))
     assert [m.data for m in inbox.wait_for(1)] == ["hello from a peer"]
+
+
+def test_a_peer_sample_that_does_not_follow_the_definition_is_dropped(
+    make_node: MakeNode, peer: Peer, domain: int
+) -> None:
+    """Matching by name lets any layout through to the reader, as with rmw: what does not fit is dropped."""
+    inbox = Inbox()
+    sub = make_node("tree").subscription("/chatter", "std_msgs/msg/String", inbox)
+    bad = PeerPublisher(peer, "/chatter", idl.NotAString)
+    assert bad.wait_for_reader() and wait_until(sub.matched)
+    bad.publish(idl.NotAString(1000))  # a string of 1000 bytes, none of them there
+    other = Peer(domain)
+    try:
+        good = PeerPublisher(other, "/chatter", idl.String)
+        assert good.wait_for_reader()
+        good.publish(idl.String("fine"))
+        assert [m.data for m in inbox.wait_for(1)] == ["fine"]
+        assert sub.received == 1
+    finally:
+        other.close()
 
 
 def test_peer_with_another_type_name_does_not_match(make_node: MakeNode, peer: Peer, types: RosTypes) -> None:
@@ -237,6 +261,16 @@ def test_costbt_action_client_against_peer_server_subprocess(make_node: MakeNode
         assert client.wait_for_server(WAIT)
         outcome = client.send_goal(_goal(types, "gear4"), timeout=WAIT).result.result(timeout=WAIT)
         assert outcome.status == GoalStatus.SUCCEEDED and outcome.result.message == "done gear4 PickAndPlace"
+
+
+def test_peer_publisher_subprocess_to_costbt_subscription(make_node: MakeNode, types: RosTypes) -> None:
+    inbox = Inbox()
+    with _peer_process("battery"):
+        make_node("tree").subscription("/battery_state", "sensor_msgs/msg/BatteryState", inbox, ros_qos.SENSOR_DATA)
+        got = inbox.wait_for(1)[0]
+    assert (got.header.frame_id, got.header.stamp.sec, got.header.stamp.nanosec) == ("base_link", 12, 34)
+    assert (got.voltage, got.percentage, got.power_supply_status, got.present) == (24.5, 0.75, 2, True)
+    assert (list(got.cell_voltage), got.location, got.serial_number) == ([4.0, 4.5], "bay", "SN-1")
 
 
 # --- the independent clients against costbt's servers

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl import types as idl_types
 from cyclonedds.idl.annotations import appendable
-from cyclonedds.idl.types import array, float32, int8, int32, int64, uint8, uint32, uint64
+from cyclonedds.idl.types import array, bounded_str, float32, int8, int32, int64, uint8, uint32, uint64
 
 # --- builtin_interfaces, unique_identifier_msgs, std_msgs
 
@@ -55,6 +55,20 @@ class AppendableString(IdlStruct, typename="std_msgs::msg::dds_::String_"):
     """std_msgs/msg/String marked appendable (the XTypes default some IDL compilers apply); XCDR1 bytes are the same."""
 
     data: str = ""
+
+
+@dataclass
+class BoundedString(IdlStruct, typename="std_msgs::msg::dds_::String_"):
+    """std_msgs/msg/String with a bound on the string (``string<64>``): the same bytes."""
+
+    data: bounded_str[64] = ""
+
+
+@dataclass
+class NotAString(IdlStruct, typename="std_msgs::msg::dds_::String_"):
+    """A std_msgs::msg::dds_::String_ whose bytes do not follow the definition: a length, then nothing."""
+
+    length: uint32 = 0
 
 
 @dataclass

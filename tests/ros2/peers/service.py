@@ -3,8 +3,9 @@
 A request sample starts with the client's id (``client_guid``) and the request's number
 (``sequence``); the server copies both into its reply, and a client keeps the replies carrying its
 own id. Both endpoints of a client announce ``clientid=…;`` in USER_DATA, and a server's
-``serviceid=…;``, as rmw_cyclonedds' do (a server may use it to wait for the asking client's reply
-reader before replying).
+``serviceid=…;``, as rmw_cyclonedds' do; the server uses the client's id to wait (up to
+:data:`REPLY_MATCH_TIMEOUT`) for the asking client's reply reader before replying, as
+rmw_cyclonedds' ``rmw_send_response`` does, so an early reply is not lost.
 """
 
 from __future__ import annotations
@@ -15,7 +16,12 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from cyclonedds.qos import Policy
+
 from .dds import WAIT, Peer, qos, reply_topic, request_topic, wait_for
+
+#: Seconds a server waits for the asking client's reply reader before replying anyway.
+REPLY_MATCH_TIMEOUT = 1.0
 
 #: Sends the reply to one request (the header is filled in); callable later, from any thread, once.
 Reply = Callable[[Any], None]
@@ -29,6 +35,22 @@ def _endpoint_id() -> str:
 
 def _with_profile(user_data: bytes) -> Any:
     return qos(user_data=user_data)
+
+
+def _user_data(endpoint: Any) -> dict[str, str]:
+    """An endpoint's USER_DATA as rmw_cyclonedds writes it (``key=value;`` pairs)."""
+    policy = endpoint.qos[Policy.Userdata] if endpoint.qos is not None else None
+    if policy is None:
+        return {}
+    pairs = (item.partition("=") for item in policy.data.decode("ascii", "replace").split(";") if item)
+    return {key: value for key, _, value in pairs}
+
+
+def _client_id(reader: Any, request: Any) -> str | None:
+    """The ``clientid`` the writer of ``request`` announced, if any."""
+    info = getattr(request, "sample_info", None)
+    endpoint = reader.get_matched_publication_data(info.publication_handle) if info is not None else None
+    return _user_data(endpoint).get("clientid") if endpoint is not None else None
 
 
 class ServiceServer:
@@ -59,14 +81,26 @@ class ServiceServer:
             if not hasattr(request, "client_guid"):
                 continue  # a dispose or unregister
             self.requests.append(request)
-            self._handler(request, self._replier(request.client_guid, request.sequence))
+            client = _client_id(reader, request)
+            self._handler(request, self._replier(request.client_guid, request.sequence, client))
 
-    def _replier(self, guid: int, sequence: int) -> Reply:
+    def _replier(self, guid: int, sequence: int, client: str | None) -> Reply:
         def reply(response: Any) -> None:
+            # The client may see this server before this reply writer sees the client's reply
+            # reader; a reply written then is lost. Like rmw_cyclonedds, wait (boundedly) for it.
+            if client is not None:
+                wait_for(lambda: self._reply_reader_matched(client), REPLY_MATCH_TIMEOUT)
             response.client_guid, response.sequence = guid, sequence
             self._writer.write(response)
 
         return reply
+
+    def _reply_reader_matched(self, client: str) -> bool:
+        for handle in self._writer.get_matched_subscriptions():
+            endpoint = self._writer.get_matched_subscription_data(handle)
+            if endpoint is not None and _user_data(endpoint).get("clientid") == client:
+                return True
+        return False
 
     def matched(self) -> bool:
         """Whether a client is matched on both topics."""
