@@ -21,6 +21,10 @@ Three processes on one private domain, Cyclone bound to the loopback interface:
     world state's subscriptions; the waiting thread wakes on the world's update);
   - ``topic ping``: one ``std_msgs/Bool`` out and its echo back, the DDS floor of a round trip.
 
+  Both servers keep the last 256 ended goals and republish the whole status array at every state
+  change, as rcl_action does; goal→result grows with that array, so the table also gives the
+  first goals apart from the last ones.
+
   The topic latencies are one way, from the robot's clock to this process's: both read the
   system-wide monotonic clock.
 
@@ -49,6 +53,8 @@ PEERS_DIR = ROOT / "tests" / "ros2"
 ACTION = "/costbt/execute_task"
 PEER_ACTION = "/bench/peer_task"
 ROBOT_POSE = "/costbt/robot/pose"
+#: Ended goals both servers keep and republish in every status array (costbt's ActionServer's bound).
+KEEP_ENDED_GOALS = 256
 #: Seconds to wait for one reply or sample before the round counts as lost.
 ROUND_TIMEOUT = 5.0
 
@@ -246,9 +252,13 @@ def _measure(domain: int, rounds: int, warmup: int) -> dict[str, Any]:
         _stop(peer)
         sent = {int(k): v for k, v in json.loads(_stop(robot).strip().splitlines()[-1]).items()}
     lost = 2 * (warmup + rounds) - len(called) - len(on_board)
+    window = max(1, min(50, rounds // 4))
     return {
         "rounds": rounds,
         "goal_result_ms": _summary(own),
+        "goal_result_first_ms": _summary(own[:window]),
+        "goal_result_last_ms": _summary(own[-window:]),
+        "goal_result_window": window,
         "goal_result_independent_ms": _summary(independent),
         "topic_callback_ms": _summary(_one_way(sent, called, warmup)),
         "topic_blackboard_ms": _summary(_one_way(sent, on_board, warmup)),
@@ -275,6 +285,12 @@ def _table(record: dict[str, Any]) -> str:
     for label, key in ROWS:
         row = record[key]
         lines.append(f"  {label:<{width}}   {row['median']:9.3f}   {row['p99']:9.3f}")
+    first, last = record["goal_result_first_ms"], record["goal_result_last_ms"]
+    lines.append(
+        f"  goal→result on costbt's server: first {record['goal_result_window']} timed goals median "
+        f"{first['median']:.3f} ms, last {record['goal_result_window']} (status arrays of up to "
+        f"{KEEP_ENDED_GOALS} ended goals) median {last['median']:.3f} ms"
+    )
     if record["topic_samples_lost"]:
         lines.append(f"  ({record['topic_samples_lost']} best-effort pose samples lost, not counted)")
     return "\n".join(lines)

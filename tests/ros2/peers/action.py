@@ -32,6 +32,8 @@ from .service import Reply, ServiceClient, ServiceServer
 
 #: Seconds a held goal waits for its cancel before it aborts.
 HOLD = 30.0
+#: Ended goals a server remembers (for late get_result requests and the status array); oldest go first.
+KEEP_ENDED = 256
 _TERMINAL = (idl.STATUS_SUCCEEDED, idl.STATUS_CANCELED, idl.STATUS_ABORTED)
 
 
@@ -179,6 +181,9 @@ class ActionServer:
         if accepted:
             with self._lock:
                 self.goals[goal_id] = Goal(goal_id, request.goal, stamp, self.action.result())
+                ended = [gid for gid, g in self.goals.items() if g.status in _TERMINAL]
+                for gid in ended[: max(0, len(ended) - KEEP_ENDED)]:
+                    del self.goals[gid]
         reply(self.action.send_goal_response(accepted=accepted, stamp=stamp))
         if accepted:
             self._publish_status()
