@@ -49,15 +49,15 @@
     <costbt:Action ID="ComputePathToPose" action_name="compute_path_to_pose" type="nav2_msgs/action/ComputePathToPose"
                    description="plan a path to the goal (Nav2's planner server)" server_timeout="5" result_timeout="30">
       <costbt:Input port="goal" field="goal"/>
-      <costbt:Input port="planner_id" field="planner_id" default="GridBased"/>
+      <costbt:Input port="planner_id" field="planner_id" default=""/>
       <costbt:Output port="path" field="path"/>
     </costbt:Action>
     <!-- the controller server: follows the path; its feedback's distance to the goal to the blackboard -->
     <costbt:Action ID="FollowPath" action_name="follow_path" type="nav2_msgs/action/FollowPath"
                    description="follow a path (Nav2's controller server)" server_timeout="5">
       <costbt:Input port="path" field="path"/>
-      <costbt:Input port="controller_id" field="controller_id" default="FollowPath"/>
-      <costbt:Input port="goal_checker_id" field="goal_checker_id" default="goal_checker"/>
+      <costbt:Input port="controller_id" field="controller_id" default=""/>
+      <costbt:Input port="goal_checker_id" field="goal_checker_id" default=""/>
       <costbt:Feedback port="distance_to_goal" field="distance_to_goal"/>
       <costbt:Feedback port="speed" field="speed"/>
     </costbt:Action>
