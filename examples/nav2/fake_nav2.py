@@ -17,7 +17,8 @@ Humble's fields), over costbt's own ROS 2 transport (no ROS install needed):
 - ``/global_costmap/clear_entirely_global_costmap`` and ``/local_costmap/clear_entirely_local_costmap``
   (``nav2_msgs/srv/ClearEntireCostmap``): answer at once.
 
-Time is simulated: ``--speed X`` runs X simulated seconds per wall second (default 1). The robot is
+Time is simulated: ``--speed X`` runs X simulated seconds per wall second (default 1), from the
+first goal or service call on (the clock stands at 0 until then). The robot is
 a point with a heading, starting at the origin of ``map``; following a path moves it to the path's
 end, spinning turns it, backing up moves it back. A goal whose ``time_allowance`` (Spin, BackUp) is
 shorter than it needs aborts when the allowance is used up. Every goal can be canceled; a new goal
@@ -97,16 +98,24 @@ class Pose2D:
 
 
 class SimClock:
-    """Simulated seconds since the start: ``speed`` of them per wall second (monotonic)."""
+    """Simulated seconds since the first call (goal or service request): ``speed`` of them per wall second."""
 
     def __init__(self, speed: float = 1.0) -> None:
-        """Start at 0."""
+        """Stand still at 0 until :meth:`start`."""
         self.speed = speed
-        self._start = time.monotonic()
+        self._start: float | None = None
+        self._lock = threading.Lock()
+
+    def start(self) -> None:
+        """Start the clock (once; later calls do nothing)."""
+        with self._lock:
+            if self._start is None:
+                self._start = time.monotonic()
 
     def now(self) -> float:
-        """The simulated time (s)."""
-        return (time.monotonic() - self._start) * self.speed
+        """The simulated time (s); 0 before :meth:`start`."""
+        started = self._start
+        return 0.0 if started is None else (time.monotonic() - started) * self.speed
 
 
 def _yaw_of(q: Any) -> float:
@@ -175,6 +184,7 @@ class FakeNav2:
         self, name: str, action: ActionTypes, run: Callable[[str, ActionTypes, ServerGoalHandle], None]
     ) -> Callable[[ServerGoalHandle], None]:
         def execute(handle: ServerGoalHandle) -> None:
+            self.clock.start()
             with self._lock:
                 self._current[name] = handle
             run(name, action, handle)
@@ -360,6 +370,7 @@ class FakeNav2:
 
     def _clearer(self, name: str, response_type: str) -> Callable[[Any, Reply], None]:
         def clear(_request: Any, reply: Reply) -> None:
+            self.clock.start()
             self.log(name, "called")
             reply(self.types.default(response_type))
 
