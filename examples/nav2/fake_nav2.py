@@ -212,16 +212,19 @@ class FakeNav2:
                 return "stopped"
 
     def _end(self, name: str, handle: ServerGoalHandle, why: str, result: Any, details: str = "") -> None:
-        """End the goal as ``_run_for``'s ``why`` says, with ``result``, and report it."""
+        """Report the goal's end, then end it as ``_run_for``'s ``why`` says, with ``result``.
+
+        Reported first, so the line is out before the client can know the outcome.
+        """
         if why == "done":
-            handle.succeed(result)
             self.log(name, "succeeded", details)
+            handle.succeed(result)
         elif why == "canceled":
-            handle.canceled(result)
             self.log(name, "canceled")
+            handle.canceled(result)
         else:
-            handle.abort(result)
             self.log(name, "aborted", why)
+            handle.abort(result)
 
     def _duration(self, seconds: float) -> Any:
         """``seconds`` (not below 0) as a ``builtin_interfaces/msg/Duration``."""
@@ -239,8 +242,8 @@ class FakeNav2:
         why = self._run_for(name, handle, PLANNING_TIME, lambda _elapsed: None)
         result = self.types.default(action.result)
         if why == "done" and fail:
-            handle.abort(result)
             self.log(name, "aborted", "no valid path (--fail-planning)")
+            handle.abort(result)
             return
         if why == "done":
             result.path = self._straight_path(goal)
@@ -282,8 +285,8 @@ class FakeNav2:
         self.log(name, "goal", f"{len(points)} poses controller_id={goal.controller_id or '-'}")
         result = self.types.default(action.result)
         if not points:
-            handle.abort(result)
             self.log(name, "aborted", "empty path")
+            handle.abort(result)
             return
         segments = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:], strict=False)]
         length = sum(segments)
@@ -361,8 +364,8 @@ class FakeNav2:
         result = self.types.default(action.result)
         result.total_elapsed_time = self._duration(self.clock.now() - started)
         if why == "done" and limited:
-            handle.abort(result)
             self.log(name, "aborted", f"time_allowance of {allowance:g} s exceeded")
+            handle.abort(result)
             return
         self._end(name, handle, why, result)
 

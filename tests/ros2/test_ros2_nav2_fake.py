@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from ros2_waits import WAIT
+from ros2_waits import WAIT, wait_until
 from test_ros2_nav2_support import FAKE_NAV2, NAV2_INTERFACES, fake_nav2, nav2_types
 
 from costbt_backends.ros2.action_client import ActionClient, GoalOutcome
@@ -104,7 +104,8 @@ def test_plan_then_follow_succeeds_with_a_straight_path_and_feedback(node: Ros2N
         order.controller_id = "FollowPath"
         followed = _run(_client(node, "/follow_path", follow.name, feedback), order)
         assert followed.status == GoalStatus.SUCCEEDED
-        assert feedback, "FollowPath published no feedback"
+        # feedback and result come on different topics: the last feedback may follow the result
+        assert wait_until(lambda: bool(feedback) and feedback[-1].distance_to_goal < 1e-6), feedback[-1:]
         distances = [f.distance_to_goal for f in feedback]
         assert distances == sorted(distances, reverse=True)
         assert distances[-1] == pytest.approx(0.0, abs=1e-6)
@@ -161,7 +162,7 @@ def test_behaviors_take_their_time_and_report_progress(node: Ros2Node, types: Ro
         outcome = _run(_client(node, "/spin", spin.name, spun), goal)
         assert outcome.status == GoalStatus.SUCCEEDED
         assert outcome.result.total_elapsed_time.sec >= 1  # 1.57 rad at 1 rad/s, simulated
-        assert spun[-1].angular_distance_traveled == pytest.approx(1.57, abs=1e-5)
+        assert wait_until(lambda: bool(spun) and abs(spun[-1].angular_distance_traveled - 1.57) < 1e-5)
 
         backup = types.action("nav2_msgs/action/BackUp")
         goal = types.default(backup.goal)
@@ -178,7 +179,7 @@ def test_behaviors_take_their_time_and_report_progress(node: Ros2Node, types: Ro
         goal = types.default(wait.goal)
         goal.time.sec = 5
         assert _run(_client(node, "/wait", wait.name, left), goal).status == GoalStatus.SUCCEEDED
-        assert left and left[-1].time_left.sec == 0 and left[-1].time_left.nanosec == 0
+        assert wait_until(lambda: bool(left) and (left[-1].time_left.sec, left[-1].time_left.nanosec) == (0, 0))
     assert [(s, e) for s, e in nav2.events() if e != "goal"] == [
         ("/spin", "succeeded"),
         ("/backup", "succeeded"),
