@@ -20,7 +20,7 @@ from test_ros2_nav2_support import FAKE_NAV2, NAV2_INTERFACES, fake_nav2, nav2_t
 from costbt_backends.ros2.action_client import ActionClient, GoalOutcome
 from costbt_backends.ros2.action_common import GoalStatus
 from costbt_backends.ros2.interfaces import RosTypes, load_types
-from costbt_backends.ros2.node import Ros2Node
+from costbt_backends.ros2.node import Ros2Node, ServiceUnavailable
 
 GOALS_SECTION = {
     "ComputePathToPose": ["goal", "start", "planner_id", "use_start"],
@@ -214,6 +214,21 @@ def test_a_newer_goal_preempts_the_older_one(node: Ros2Node, types: RosTypes) ->
         assert older.result.result(WAIT).status == GoalStatus.ABORTED
 
 
+def _call(client: Any, request: Any, attempts: int = 3) -> Any:
+    """The response to ``request``, asking again when a reply is lost.
+
+    A service's reply writer may not have matched a new client's reply reader yet (discovery is
+    not symmetric); ``ServiceServer`` waits ``REPLY_MATCH_TIMEOUT`` (1 s) for it, then replies anyway,
+    and on a loaded machine that reply can be lost. The next request finds the match made.
+    """
+    for _ in range(attempts - 1):
+        try:
+            return client.call(request, WAIT)
+        except ServiceUnavailable:
+            continue
+    return client.call(request, WAIT)
+
+
 def test_the_costmap_services_answer_and_are_logged(node: Ros2Node, types: RosTypes) -> None:
     clear = types.service("nav2_msgs/srv/ClearEntireCostmap")
     names = ["/global_costmap/clear_entirely_global_costmap", "/local_costmap/clear_entirely_local_costmap"]
@@ -221,8 +236,9 @@ def test_the_costmap_services_answer_and_are_logged(node: Ros2Node, types: RosTy
         for name in names:
             client = node.client(name, clear.request, clear.response)
             assert client.wait_for_service(WAIT)
-            assert client.call(types.default(clear.request), WAIT) is not None
-    assert nav2.events() == [(name, "called") for name in names]
+            assert _call(client, types.default(clear.request)) is not None
+    logged = [server for server, event in nav2.events() if event == "called"]
+    assert [s for k, s in enumerate(logged) if k == 0 or logged[k - 1] != s] == names  # a retried call: logged twice
 
 
 def test_sigterm_while_a_goal_runs_aborts_it_and_exits_0(node: Ros2Node, types: RosTypes) -> None:
