@@ -9,8 +9,9 @@
   The control nodes (RecoveryNode, PipelineSequence, RateController, RoundRobin, GoalUpdated) come
   from the node package beside this file, nav2_nodes.py (README.md has the command). The leaves
   are Nav2's actions and service, declared below (costbt:RosNodes): their ports map Nav2's port
-  names to the fields of nav2_msgs (interfaces/, Nav2 Humble's fields). The goal, a geometry_msgs/PoseStamped,
-  is the blackboard entry "goal" (goal.scenario.yaml sets it before the first tick).
+  names to the fields of nav2_msgs (interfaces/, Nav2 Humble's fields). The goal, a
+  geometry_msgs/PoseStamped, is the blackboard entry "goal" (goal.scenario.yaml sets it before the
+  first tick).
 -->
 <root BTCPP_format="4" main_tree_to_execute="MainTree" xmlns:costbt="https://costbt.dev/xml/1">
   <BehaviorTree ID="MainTree">

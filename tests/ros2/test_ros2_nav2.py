@@ -3,8 +3,9 @@
 Both run as subprocesses on the test's loopback domain, as a user runs them in two shells: the
 fake Nav2 first, then ``costbt run … --backend ros2 --nodes examples/nav2/nav2_nodes.py --scenario
 examples/nav2/goal.scenario.yaml --until-done --trace …``. What happened is read from both sides:
-the fake's log (``<t> <server> <event>``, in the order the calls arrived) and costbt's trace.
-These tests need the declared ROS leaves (contract B) and their whole-message ports.
+the fake's log (``<t> <server> <event>``, in the order the calls arrived) and costbt's trace. The
+last test serves the tree with ``costbt ros2 serve`` instead, the goal coming in an ExecuteTree
+goal's payload. These tests need the declared ROS leaves (contract B) and their whole-message ports.
 """
 
 from __future__ import annotations
@@ -16,8 +17,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ros2_waits import WAIT
+from ros2_waits import WAIT, MakeNode
 from test_ros2_nav2_support import EXAMPLE, fake_nav2
+
+from costbt_backends.ros2.action_client import ActionClient
+from costbt_backends.ros2.action_common import GoalStatus
+from costbt_backends.ros2.interfaces import RosTypes
 
 TREE = EXAMPLE / "navigate_w_recovery.xml"
 NODES = EXAMPLE / "nav2_nodes.py"
@@ -161,3 +166,31 @@ def test_ctrl_c_cancels_the_running_follow_path_goal(domain: int, tmp_path: Path
         assert nav2.wait_for(FOLLOW, "canceled"), nav2.lines()
     assert (FOLLOW, "succeeded") not in nav2.events()
     assert any(e["event"] == "halt" and e["id"] == "FollowPath" for e in _events(trace))
+
+
+def test_a_served_tree_takes_its_goal_from_the_execute_tree_payload(
+    domain: int, make_node: MakeNode, types: RosTypes
+) -> None:
+    """``costbt ros2 serve`` of the tree: each ExecuteTree goal's JSON payload puts ``goal`` on the blackboard."""
+    serve = [sys.executable, "-m", "costbt_dsl", "ros2", "serve", str(TREE), "--nodes", str(NODES), "--period", "0.01"]
+    with fake_nav2("--speed", "10") as nav2:
+        server = subprocess.Popen(serve, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert server.stdout is not None
+            assert server.stdout.readline().startswith("serving /costbt/execute_tree")
+            action = types.action("costbt_interfaces/action/ExecuteTree")
+            client = ActionClient(make_node("sender"), "/costbt/execute_tree", action)
+            assert client.wait_for_server(WAIT)
+            pose = {"header": {"frame_id": "map"}, "pose": {"position": {"x": 1.0, "y": 0.0}}}
+            goal = types.message(action.goal, target_tree="MainTree", payload=json.dumps({"goal": pose}))
+            handle = client.send_goal(goal, WAIT)
+            assert handle.accepted
+            outcome = handle.result.result(RUN_LIMIT)
+            assert outcome.status == GoalStatus.SUCCEEDED, outcome.result.return_message
+        finally:
+            server.send_signal(signal.SIGTERM)
+            _out, err = server.communicate(timeout=RUN_LIMIT)
+        assert server.returncode == 143, err
+    plan = next(line for line in nav2.lines() if line.split()[1:3] == [PLAN, "goal"])
+    assert "x=1.00 y=0.00" in plan
+    assert nav2.events()[-1] == (FOLLOW, "succeeded")
