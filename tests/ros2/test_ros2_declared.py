@@ -19,7 +19,7 @@ from test_ros2_ros_nodes_support import Runner, leaf_types, peer, runner, tree
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.declared import CODES, check_types, with_declared
-from costbt_backends.ros2.fields import convert, port_value
+from costbt_backends.ros2.fields import convert, message_value, port_value
 from costbt_backends.ros2.interfaces import FieldInfo, RosTypes
 from costbt_backends.ros2.node import Reply, Ros2Node
 from costbt_dsl import Factory
@@ -154,9 +154,33 @@ def test_a_field_in_the_wrong_section_is_ros202(leaf_types: RosTypes) -> None:
 
 
 def test_a_field_a_port_cannot_set_is_ros203(leaf_types: RosTypes) -> None:
-    leaf = RosLeaf("Go", "action", "/go", NAV, ports=(_map("pose", "pose.pose", line=5),))
+    leaf = RosLeaf("Path", "publisher", "/plan", "nav_msgs/msg/Path", ports=(_map("poses", "poses", line=5),))
     (line,) = _check(leaf)
-    assert line.startswith(f"{DOC}:5:20: ROS203: 'Go': port 'pose' maps to pose.pose, a geometry_msgs/msg/Pose")
+    assert line.startswith(f"{DOC}:5:20: ROS203: 'Path': port 'poses' maps to poses, a geometry_msgs/msg/PoseStamped[]")
+
+
+def test_a_whole_message_field_takes_a_message_or_a_mapping(leaf_types: RosTypes) -> None:
+    """Nav2's trees pass whole messages between leaves (``goal="{goal}"``, ``path="{path}"``)."""
+    leaf = RosLeaf(
+        "Go", "action", "/go", NAV, ports=(_map("pose", "pose", default="{header: {frame_id: map}}", line=5),)
+    )
+    assert _check(leaf) == []
+    bad_default = RosLeaf("Go", "action", "/go", NAV, ports=(_map("pose", "pose", default="{heading: 1}", line=7),))
+    (line,) = _check(bad_default)
+    assert "ROS204" in line and "has no field 'heading'; its fields: header, pose" in line
+    pose = message_value(
+        leaf_types, "{header: {frame_id: map}, pose: {position: {x: 2.5}}}", "geometry_msgs/msg/PoseStamped"
+    )
+    assert (pose.header.frame_id, pose.pose.position.x, pose.pose.orientation.w) == ("map", 2.5, 1.0)
+    assert message_value(leaf_types, pose, "geometry_msgs/msg/PoseStamped") is pose
+    from_blackboard = {"header": {"frame_id": "odom"}, "pose": {"position": {"x": 1, "y": "2"}}}
+    assert message_value(leaf_types, from_blackboard, "geometry_msgs/msg/PoseStamped").pose.position.y == 2.0
+    path = message_value(leaf_types, {"poses": [{"pose": {"position": {"x": 1}}}, pose]}, "nav_msgs/msg/Path")
+    assert [p.pose.position.x for p in path.poses] == [1.0, 2.5]
+    with pytest.raises(ValueError, match="a geometry_msgs/msg/PoseStamped is not a nav_msgs/msg/Path"):
+        message_value(leaf_types, pose, "nav_msgs/msg/Path")
+    with pytest.raises(ValueError, match="is not a geometry_msgs/msg/Point nor a mapping"):
+        message_value(leaf_types, "3.5", "geometry_msgs/msg/Point")
 
 
 def test_a_default_that_does_not_convert_is_ros204(leaf_types: RosTypes) -> None:

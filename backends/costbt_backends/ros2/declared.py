@@ -45,7 +45,7 @@ __all__ = ["CODES", "check_types", "declared_class", "declared_classes", "sectio
 CODES: dict[str, str] = {
     "ROS201": "a declared ROS leaf's interface type is unknown, or not an action/service/message as its kind needs",
     "ROS202": "a mapped field (or success_field) does not exist in its section; the message lists the fields there",
-    "ROS203": "a mapped field is not of a base type (or an array of one) that a port value converts to",
+    "ROS203": "a mapped input field is not a base type, an array of one or a whole message, which port values set",
     "ROS204": "a mapping's default does not convert to the field's type",
     "ROS205": "success_field is not a bool field",
     "ROS206": "the interface folders of the document cannot be read",
@@ -154,7 +154,11 @@ class _Declared:
                 continue  # not set and no default: the field keeps its ROS default
             info = self._resolved[("input", mapping.port)]
             try:
-                fx.set_path(message, mapping.field, fx.convert(value, info))
+                if info.message is not None and not info.is_array:  # a whole message
+                    converted = fx.message_value(node.endpoints.node.types, value, info.message)
+                else:
+                    converted = fx.convert(value, info)
+                fx.set_path(message, mapping.field, converted)
             except ValueError as exc:
                 node.reason = f"'{node.name}': port '{mapping.port}' cannot set {mapping.field}: {exc}"
                 return False
@@ -380,17 +384,21 @@ def _check_mapping(types: RosTypes, leaf: RosLeaf, mapping: RosPortMap, section:
     info = _field(types, leaf, section, mapping.field, where, out)
     if info is None:
         return out
-    settable = info.base is not None and info.base.split("<=")[0] in fx.BASE_TYPES
+    whole = info.message is not None and not info.is_array
+    settable = whole or (info.base is not None and info.base.split("<=")[0] in fx.BASE_TYPES)
     if mapping.role == "input" and not settable:
         message = (
             f"'{leaf.id}': port '{mapping.port}' maps to {mapping.field}, a {info.ros_type_text}, "
-            "which a port value cannot set (map a field of base type, or an array of one)"
+            "which a port value cannot set (map a field of base type, an array of one, or a whole message)"
         )
         out.append(error("ROS203", message, where))
         return out
     if mapping.role == "input" and mapping.default is not None:
         try:
-            fx.convert(mapping.default, info)
+            if whole:
+                fx.message_value(types, mapping.default, info.message)
+            else:
+                fx.convert(mapping.default, info)
         except ValueError as exc:
             dwhere = _span(mapping.field_spans, "default", mapping.span, leaf.span)
             message = (

@@ -5,22 +5,32 @@ type: integers (``int8`` … ``uint64``, ``byte``, ``char``), floats (``float32`
 ``bool`` (``true``/``false``/``1``/``0``, any case) and strings (``string``, ``wstring``). An array
 or sequence of a base type takes a list, or text split at ``;`` (BehaviorTree.CPP's way of writing
 vectors: ``1;2;3``); numeric arrays become the numpy arrays rosbags serializes, a fixed-size array
-must get exactly its size. Going the other way (a result field to an output port), numpy arrays
+must get exactly its size. A field that is a whole message (a ``geometry_msgs/msg/PoseStamped``
+goal) takes a message of that type as it is (another leaf's output), or a mapping of its fields (a
+blackboard entry from a scenario's ``blackboard:`` or a served tree's JSON payload, or YAML flow text
+such as ``{header: {frame_id: map}, pose: {position: {x: 2.0}}}``): the message starts at its ROS
+defaults and each field given is set, nested mappings for nested messages, lists for arrays of
+messages. Going the other way (a result field to an output port), numpy arrays
 become lists and numpy scalars Python numbers; a nested message is written as it is.
 """
 
 from __future__ import annotations
 
 import re
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+import yaml
+
+if TYPE_CHECKING:
+    from costbt_backends.ros2.interfaces import RosTypes
 
 __all__ = [
     "BASE_TYPES",
     "FieldLike",
     "convert",
     "get_path",
+    "message_value",
     "port_value",
     "set_path",
 ]
@@ -124,6 +134,42 @@ def convert(value: object, field: FieldLike) -> Any:
         )
     dtype = BASE_TYPES[_bare(base)]
     return converted if dtype is None else np.array(converted, dtype=dtype)
+
+
+def message_value(types: RosTypes, value: object, message_type: str) -> Any:
+    """``value`` as a message of ``message_type`` (see the module docstring).
+
+    Raises:
+        ValueError: not a message of that type, nor a mapping (or YAML flow text of one) of its fields;
+            a field it names does not exist (the message lists those that do), or a value does not convert.
+    """
+    given_type = getattr(value, "__msgtype__", None)
+    if given_type == message_type:
+        return value
+    if given_type is not None:
+        raise ValueError(f"a {given_type} is not a {message_type}")
+    if isinstance(value, str):
+        try:
+            value = yaml.safe_load(value) if value.strip() else {}
+        except yaml.YAMLError as exc:
+            raise ValueError(f"{value!r} is not a mapping of {message_type}'s fields: {exc}") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{value!r} is not a {message_type} nor a mapping of its fields")
+    message = types.default(message_type)
+    fields = {f.name: f for f in types.fields(message_type)}
+    for name, item in value.items():
+        info = fields.get(str(name))
+        if info is None:
+            raise ValueError(f"{message_type} has no field {name!r}; its fields: {', '.join(fields) or 'none'}")
+        if info.message is None:
+            converted = convert(item, info)
+        elif not info.is_array:
+            converted = message_value(types, item, info.message)
+        else:
+            items = item if isinstance(item, list | tuple) else [item]
+            converted = [message_value(types, element, info.message) for element in items]
+        setattr(message, info.name, converted)
+    return message
 
 
 def get_path(message: Any, path: str) -> Any:
