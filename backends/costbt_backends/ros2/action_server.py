@@ -17,8 +17,6 @@ from collections import OrderedDict
 from collections.abc import Callable
 from typing import Any
 
-from rosbags.typesys.base import Nodetype
-
 from costbt_backends.ros2 import qos as ros_qos
 from costbt_backends.ros2.action_common import (
     CANCEL_ERROR_GOAL_TERMINATED,
@@ -150,11 +148,7 @@ class ActionServer:
                 handle._waiting.append(reply)
                 return
         if handle is None:
-            reply(
-                self._result_response(
-                    GoalStatus.UNKNOWN, self.node.types.message(self.action.result, **_defaults(self))
-                )
-            )
+            reply(self._result_response(GoalStatus.UNKNOWN, self.node.types.default(self.action.result)))
         else:
             reply(self._result_response(handle.status, handle.result))
 
@@ -209,10 +203,11 @@ class ActionServer:
             self.finish(handle, GoalStatus.ABORTED, self._abort_result(message))
 
     def _abort_result(self, message: str) -> Any:
-        fields = _defaults(self)
-        if "message" in fields:
-            fields["message"] = message
-        return self.node.types.message(self.action.result, **fields)
+        """The result type at its defaults (any result type), with ``message`` in a string field of that name."""
+        result = self.node.types.default(self.action.result)
+        if isinstance(getattr(result, "message", None), str):
+            result.message = message
+        return result
 
     def finish(self, handle: ServerGoalHandle, status: GoalStatus, result: Any) -> None:
         """End ``handle``'s goal with ``status`` and ``result``; answer waiting get_result requests.
@@ -280,25 +275,3 @@ class ActionServer:
             for gid, stamp, status in entries
         ]
         self._status.publish(types.message(GOAL_STATUS_ARRAY, status_list=statuses))
-
-
-def _defaults(server: ActionServer) -> dict[str, Any]:
-    """Default field values of the action's result type (false, 0, empty), for UNKNOWN replies."""
-    _consts, fields = server.node.types.store.fielddefs[server.action.result]
-    values: dict[str, Any] = {}
-    for name, (kind, detail) in fields:
-        values[name] = _default_of(kind, detail)
-    return values
-
-
-def _default_of(kind: Any, detail: Any) -> Any:
-    if kind == Nodetype.BASE:
-        base = detail[0]
-        if base in ("string", "wstring"):
-            return ""
-        if base == "bool":
-            return False
-        return 0.0 if base.startswith("float") else 0
-    if kind == Nodetype.SEQUENCE:
-        return []
-    raise TypeError("result types with nested messages or arrays need explicit results")
