@@ -309,3 +309,40 @@ def test_topic_and_service_names() -> None:
 def test_names_must_be_absolute_ros_names(name: str) -> None:
     with pytest.raises(ValueError, match="absolute ROS 2 name"):
         topic_name(name)
+
+
+def test_the_status_array_codec_is_rosbags_byte_for_byte(types: RosTypes) -> None:
+    """The direct status-array writer and reader agree with the generic serializer, for 0..40 goals."""
+    import random
+
+    from costbt_backends.ros2.action_common import uuid_message
+    from costbt_backends.ros2.cdr import MalformedSample, decode_status_array, encode_status_array
+
+    rng = random.Random(7)
+    for count in (0, 1, 2, 3, 7, 40):
+        entries = [
+            (rng.randbytes(16), rng.randint(-(2**31), 2**31 - 1), rng.randint(0, 2**32 - 1), rng.randint(0, 6))
+            for _ in range(count)
+        ]
+        message = types.message(
+            "action_msgs/msg/GoalStatusArray",
+            status_list=[
+                types.message(
+                    "action_msgs/msg/GoalStatus",
+                    goal_info=types.message(
+                        "action_msgs/msg/GoalInfo",
+                        goal_id=uuid_message(types, gid),
+                        stamp=types.message("builtin_interfaces/msg/Time", sec=sec, nanosec=ns),
+                    ),
+                    status=status,
+                )
+                for gid, sec, ns, status in entries
+            ],
+        )
+        generic = bytes(types.store.serialize_cdr(message, "action_msgs/msg/GoalStatusArray"))
+        assert encode_status_array(entries) == generic
+        assert decode_status_array(generic + b"\x00" * (-len(generic) % 4)) == entries
+        big = bytes(types.store.serialize_cdr(message, "action_msgs/msg/GoalStatusArray", little_endian=False))
+        assert decode_status_array(big) == entries
+    with pytest.raises(MalformedSample, match="does not fit"):
+        decode_status_array(encode_status_array(entries)[:-3])

@@ -30,6 +30,7 @@ from costbt_backends.ros2.action_common import (
     uuid_bytes,
     uuid_message,
 )
+from costbt_backends.ros2.cdr import encode_status_array
 from costbt_backends.ros2.interfaces import CANCEL_GOAL_REQUEST, CANCEL_GOAL_RESPONSE, GOAL_STATUS_ARRAY, ActionTypes
 from costbt_backends.ros2.node import Reply, Ros2Node
 
@@ -263,15 +264,7 @@ class ActionServer:
             self._publish_status_locked()
 
     def _publish_status_locked(self) -> None:
-        types = self.node.types
         with self._lock:
-            entries = [(h.goal_id, h.stamp, h.status) for h in self._goals.values()]
-        statuses = [
-            types.message(
-                "action_msgs/msg/GoalStatus",
-                goal_info=types.message("action_msgs/msg/GoalInfo", goal_id=uuid_message(types, gid), stamp=stamp),
-                status=int(status),
-            )
-            for gid, stamp, status in entries
-        ]
-        self._status.publish(types.message(GOAL_STATUS_ARRAY, status_list=statuses))
+            entries = [(h.goal_id, int(h.stamp.sec), int(h.stamp.nanosec), int(h.status)) for h in self._goals.values()]
+        # written directly: the array holds every kept goal and is republished on each state change
+        self._status.publish_raw(encode_status_array(entries))

@@ -21,7 +21,16 @@ from rosbags.serde import SerdeError
 
 from costbt_backends.ros2.interfaces import RosTypes
 
-__all__ = ["MalformedSample", "RequestHeader", "RosCodec", "frame_request", "unframe_request"]
+__all__ = [
+    "MalformedSample",
+    "RequestHeader",
+    "RosCodec",
+    "StatusEntry",
+    "decode_status_array",
+    "encode_status_array",
+    "frame_request",
+    "unframe_request",
+]
 
 #: Encapsulation header of plain CDR, little endian (what rmw_cyclonedds writes on x86 and ARM).
 CDR_LE = b"\x00\x01\x00\x00"
@@ -108,3 +117,59 @@ class RosCodec:
         """
         header, payload = unframe_request(data)
         return header, self.decode(payload, ros_type)
+
+
+#: One goal's entry of an ``action_msgs/msg/GoalStatusArray``: goal id (16 bytes), stamp seconds and
+#: nanoseconds, status.
+StatusEntry = tuple[bytes, int, int, int]
+
+
+def encode_status_array(entries: list[StatusEntry]) -> bytes:
+    """An ``action_msgs/msg/GoalStatusArray`` sample (little endian), written directly.
+
+    The status topic carries every goal the server keeps (rcl_action keeps ended goals until their
+    results expire) and is republished on each state change; through the generic serializer a
+    256-goal array cost ~2 ms per write. The layout is plain CDR: the sequence length, then per
+    entry the UUID's 16 octets, ``int32 sec`` and ``uint32 nanosec`` (each aligned to 4 from the
+    start of the body) and the ``int8`` status. Equal, byte for byte, to rosbags' serialization.
+    """
+    out = bytearray(CDR_LE)
+    out += struct.pack("<I", len(entries))
+    for goal_id, sec, nanosec, status in entries:
+        out += goal_id
+        out += b"\x00" * (-(len(out) - 4) % 4)
+        out += _TIME_STATUS.pack(sec, nanosec, status)
+    return bytes(out)
+
+
+def decode_status_array(data: bytes) -> list[StatusEntry]:
+    """The entries of an ``action_msgs/msg/GoalStatusArray`` sample (either byte order; padding allowed).
+
+    Raises:
+        MalformedSample: too short for what it announces, or not plain CDR.
+    """
+    if len(data) < 8:
+        raise MalformedSample(f"{len(data)} bytes is too short for a status array")
+    _check_encapsulation(data[:4])
+    little = data[1] == 1
+    count_format, time_format = ("<I", _TIME_STATUS) if little else (">I", _TIME_STATUS_BE)
+    (count,) = struct.unpack_from(count_format, data, 4)
+    entries: list[StatusEntry] = []
+    offset = 8
+    try:
+        for _ in range(count):
+            goal_id = bytes(data[offset : offset + 16])
+            if len(goal_id) != 16:
+                raise struct.error("short goal id")
+            offset += 16
+            offset += -(offset - 4) % 4
+            sec, nanosec, status = time_format.unpack_from(data, offset)
+            offset += time_format.size
+            entries.append((goal_id, sec, nanosec, status))
+    except struct.error:
+        raise MalformedSample(f"a status array of {count} goal(s) does not fit in {len(data)} bytes") from None
+    return entries
+
+
+_TIME_STATUS = struct.Struct("<iIb")
+_TIME_STATUS_BE = struct.Struct(">iIb")
