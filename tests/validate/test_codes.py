@@ -7,6 +7,7 @@ summary announces.
 
 from __future__ import annotations
 
+import sys
 import textwrap
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -81,6 +82,27 @@ BILLION_LAUGHS = """<?xml version="1.0"?>
 ]>
 <root BTCPP_format="4"><BehaviorTree ID="T"><Script code="&lol3;"/></BehaviorTree></root>
 """
+
+
+def _no_type_checks(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The ros2 backend's type checks off: its ROS2xx codes are its own (tests/ros2), not this table's."""
+    monkeypatch.setitem(sys.modules, "costbt_backends.ros2.declared", None)
+
+
+def ros_document(leaves: str) -> str:
+    """A document whose line 4 starts ``leaves`` inside ``<costbt:RosNodes>`` (an unclosed leaf is closed)."""
+    body = leaves
+    if "><costbt:" in leaves:  # the leaf has a port element: close the leaf
+        tag = leaves.split()[0][1:]
+        body = f"{leaves}</{tag}>"
+    return (
+        '<root BTCPP_format="4" xmlns:costbt="https://costbt.dev/xml/1">\n'
+        '<BehaviorTree ID="T"><AlwaysSuccess/></BehaviorTree>\n'
+        "<costbt:RosNodes>\n"
+        f"{body}\n"
+        "</costbt:RosNodes>\n"
+        "</root>\n"
+    )
 
 
 @dataclass
@@ -554,6 +576,49 @@ CASES: list[Case] = [
             "</root>\n"
         },
         [("COST040", 3, 18)],
+    ),
+    # ------------------------------------------------------------------ declared ROS leaves
+    *[
+        Case(f"ros-{code.lower()}", {"main.xml": ros_document(leaf)}, [(code, 4, column)], setup=_no_type_checks)
+        for code, leaf, column in [
+            ("ROS401", '<costbt:Client ID="N" action_name="a" type="p/action/A"/>', 1),
+            ("ROS402", '<costbt:Action ID="Root" action_name="a" type="p/action/A"/>', 16),
+            ("ROS404", '<costbt:Action ID="Sequence" action_name="a" type="p/action/A"/>', 16),
+            ("ROS405", '<costbt:Action ID="N" action_name="a//b" type="p/action/A"/>', 23),
+            ("ROS406", '<costbt:Action ID="N" action_name="a" type="p/srv/A"/>', 39),
+            ("ROS407", '<costbt:Action ID="N" action_name="a" type="p/action/A" timeout="1"/>', 57),
+            ("ROS408", '<costbt:Action ID="N" action_name="a" type="p/action/A" result_timeout="-1"/>', 57),
+            (
+                "ROS409",
+                '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="a b" field="x"/>',
+                71,
+            ),
+            (
+                "ROS410",
+                '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="action_name" field="x"/>',
+                71,
+            ),
+            (
+                "ROS411",
+                '<costbt:Service ID="N" service_name="a" type="p/srv/A"><costbt:Feedback port="f" field="x"/>',
+                56,
+            ),
+            (
+                "ROS412",
+                '<costbt:Action ID="N" action_name="a" type="p/action/A"><costbt:Input port="p" field="x..y"/>',
+                80,
+            ),
+        ]
+    ],
+    Case(
+        "ros-declared-twice",
+        {
+            "main.xml": ros_document(
+                '<costbt:Action ID="N" action_name="a" type="p/A"/>\n<costbt:Action ID="N" action_name="b" type="p/A"/>'
+            )
+        },
+        [("ROS403", 5, 16)],
+        setup=_no_type_checks,
     ),
     # ------------------------------------------------------------------ internal
     Case("internal-error", {"main.xml": tree("<AlwaysSuccess/>")}, [("INT001", 1, 1)], setup=_explode),
