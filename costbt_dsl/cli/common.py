@@ -55,6 +55,17 @@ NodesOption = Annotated[
         metavar="PKG_OR_FILE",
     ),
 ]
+#: ``--interfaces DIR`` (repeatable): folders of ROS interface packages (or one package), besides the
+#: document's own ``RosInterfaces`` folders, ``$COSTBT_INTERFACE_PATH`` and a sourced workspace.
+InterfacesOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--interfaces",
+        help="A folder of ROS interface packages (or one package: msg/, srv/, action/) for declared ROS "
+        "leaves and their type checks; repeatable.",
+        metavar="DIR",
+    ),
+]
 #: Set this environment variable to 0 to stop commands loading installed node packages.
 AUTOLOAD_ENV = "COSTBT_AUTOLOAD_NODES"
 
@@ -194,13 +205,15 @@ def load_for_run(
     allow_unknown: bool,
     fmt: OutputFormat,
     factory: Factory | None = None,
+    interfaces: Collection[str] = (),
 ) -> tuple[Loaded, list[Diagnostic]]:
     """Load ``file`` for a backend whose scripted or simulated leaves are ``known_leaves``.
 
     Node IDs without a model are accepted when the backend names leaves or ``--allow-unknown`` is
     given (a warning each only with the option). Node types are ``factory``'s (default: the
-    built-ins). Errors are printed and exit 1; the other diagnostics (the factory's own warnings
-    among them) come back sorted by place, for the caller to print.
+    built-ins). ``interfaces`` are ``--interfaces`` folders for the type checks of declared ROS
+    leaves. Errors are printed and exit 1; the other diagnostics (the factory's own warnings among
+    them) come back sorted by place, for the caller to print.
     """
     from costbt_dsl.loader import load
 
@@ -210,6 +223,7 @@ def load_for_run(
         known_leaves=known_leaves,
         warn_unknown=allow_unknown,
         catalogue=factory.catalogue if factory is not None else None,
+        interfaces=tuple(interfaces),
     )
     extra = factory.diagnostics if factory is not None else []
     diags = sorted([*extra, *loaded.diagnostics], key=sort_key)

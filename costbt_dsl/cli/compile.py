@@ -18,6 +18,7 @@ import typer
 from costbt_dsl.cli.common import (
     EXIT_INVALID,
     AllowUnknownOption,
+    InterfacesOption,
     NodesOption,
     check_output_file,
     check_path_option,
@@ -29,7 +30,6 @@ from costbt_dsl.cli.common import (
     usage_error,
     write_text,
 )
-from costbt_dsl.cli.validate import InterfacesOption
 from costbt_dsl.diagnostics import SourceSpan, error
 
 if TYPE_CHECKING:

@@ -14,22 +14,12 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from costbt_dsl.cli.common import EXIT_INVALID, fail, usage_error
+from costbt_dsl.cli.common import EXIT_INVALID, InterfacesOption, fail, usage_error
 
 if TYPE_CHECKING:
     from costbt_backends.ros2.interfaces import RosTypes
 
-__all__ = ["InterfacesOption", "interface_app"]
-
-#: Folders of interface packages to read besides the default ones.
-InterfacesOption = Annotated[
-    list[str] | None,
-    typer.Option(
-        "--interfaces",
-        help="A folder of ROS interface packages (or one package: msg/ srv/ action/). Repeatable.",
-        metavar="DIR",
-    ),
-]
+__all__ = ["interface_app"]
 
 
 class Distro(str, Enum):

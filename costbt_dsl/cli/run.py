@@ -18,6 +18,7 @@ from costbt_dsl.cli.common import (
     EXIT_OK,
     EXIT_RAISED,
     AllowUnknownOption,
+    InterfacesOption,
     NodesOption,
     OutputFormat,
     check_output_file,
@@ -85,6 +86,7 @@ def run(
     ] = None,
     allow_unknown: AllowUnknownOption = False,
     nodes: NodesOption = None,
+    interfaces: InterfacesOption = None,
     fmt: Annotated[OutputFormat, typer.Option("--format", help="text, full or json.")] = OutputFormat.text,
     ros_arg: Annotated[
         list[str] | None,
@@ -133,11 +135,12 @@ def run(
             "seed_given": seed is not None,
             **({"period": period} if period is not None else {}),
             **({"ros_args": ros_tokens} if ros_tokens is not None else {}),
+            **({"interfaces": [os.path.abspath(p) for p in interfaces]} if interfaces else {}),
         },
         factory=factory,
     )
     scripted = guarded(lambda: be.leaf_names(request), fmt)
-    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, factory)
+    loaded, diags = load_for_run(file, scripted, allow_unknown, fmt, factory, interfaces or ())
     diags = [*diags, *guarded(lambda: backend_warnings(be, loaded, request), fmt)]  # a script's unknown leaf
     print_diagnostics(diags, fmt)
     if plots and not trace:  # the plots are drawn from the trace

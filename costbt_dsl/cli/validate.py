@@ -9,6 +9,7 @@ import typer
 
 from costbt_dsl.cli.common import (
     AllowUnknownOption,
+    InterfacesOption,
     NodesOption,
     OutputFormat,
     exit_for,
@@ -19,18 +20,6 @@ from costbt_dsl.diagnostics import Diagnostic, SourceSpan, sort_key, warning
 
 if TYPE_CHECKING:
     from costbt_dsl.loader import Loaded
-
-#: ``--interfaces DIR`` (repeatable): folders of ROS interface packages (or one package) for the checks
-#: of the ROS leaves a document declares, besides the document's own ``ros interfaces`` folders.
-InterfacesOption = Annotated[
-    list[str] | None,
-    typer.Option(
-        "--interfaces",
-        help="A folder of ROS interface packages (or one package: msg/, srv/, action/) for the type checks "
-        "of declared ROS leaves; repeatable.",
-        metavar="DIR",
-    ),
-]
 
 
 def validate(

@@ -268,7 +268,6 @@ def test_the_payload_reaches_the_root_blackboard(
 
 def test_the_action_is_under_the_node_in_its_namespace(tmp_path: Path, make_node: MakeNode, types: RosTypes) -> None:
     """``--ros-args -r __ns:=/robot1 -r __node:=cell`` moves the action with the node (the ROS-arguments parser)."""
-    pytest.importorskip("costbt_backends.ros2.ros_args", reason="ROS arguments come with the node-names work")
     request = _request(ros_args=["-r", "__ns:=/robot1", "-r", "__node:=cell"])
     server = TreeServer.open([_loaded(tmp_path)], request, "costbt", period=0.01)
     action = ActionClient(make_node("caller"), "/robot1/cell/execute_tree", EXECUTE_TREE)

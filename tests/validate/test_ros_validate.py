@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
 import types
@@ -386,8 +387,8 @@ def test_the_type_checks_get_no_distro_the_core_refused(tmp_path: Path, monkeypa
 
 
 def test_the_example_passes_the_real_type_checks() -> None:
-    """With the ros2 backend's type checks installed (after the merge), the example is still clean."""
-    pytest.importorskip(TYPE_CHECKS_MODULE)
+    """With the ros2 backend's type checks (the [ros2] extra, which make test installs), the example is clean."""
+    importlib.import_module(TYPE_CHECKS_MODULE)
     for suffix in (".xml", ".yaml", ".cbt"):
         loaded = load(str(EXAMPLE.with_suffix(suffix)))
         assert loaded.ok and loaded.diagnostics == [], loaded.diagnostics

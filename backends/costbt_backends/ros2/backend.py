@@ -44,6 +44,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import threading
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -260,7 +261,7 @@ def join(loaded: Loaded, request: RunRequest, node_name: str) -> Ros2Link:
             namespace=mine.namespace,
             remappings=mine.remappings,
             domain_id=domain_id,
-            types=document_types(loaded),
+            types=document_types(loaded, _interface_folders(extra)),
             enclave=ros.enclave or "/",
         )
     except RosNameError as exc:
@@ -328,8 +329,16 @@ def ros_leaves(loaded: Loaded) -> list[Any]:
     return list(method()) if callable(method) else []
 
 
-def document_types(loaded: Loaded) -> Any:
-    """The interface types of the document's ROS settings (folders relative to the document), else the default.
+def _interface_folders(extra: dict[str, object]) -> list[str]:
+    """``extra["interfaces"]``: the ``--interfaces`` folders of the command."""
+    folders = extra.get("interfaces", ())
+    return [str(f) for f in folders] if isinstance(folders, list | tuple) else []
+
+
+def document_types(loaded: Loaded, extra: Sequence[str] = ()) -> Any:
+    """The interface types of the document's ROS settings (folders relative to the document) and ``extra`` folders.
+
+    ``extra`` are ``--interfaces`` folders (``request.extra["interfaces"]``).
 
     Raises:
         DiagnosticError: the interface files cannot be read.
@@ -341,7 +350,7 @@ def document_types(loaded: Loaded) -> Any:
     doc = loaded.document
     settings = getattr(doc, "ros_settings", None) if doc is not None else None
     base = os.path.dirname(os.path.abspath(doc.path)) if doc is not None and doc.path else "."
-    return types_for(settings, base)
+    return types_for(settings, base, extra)
 
 
 def run_options(request: RunRequest) -> RunOptions:

@@ -296,18 +296,19 @@ def with_declared(factory: Factory, leaves: Sequence[RosLeaf]) -> Factory:
     return out
 
 
-def types_for(settings: RosSettings | None, base_dir: str | Path) -> RosTypes:
-    """The interface types a document's settings name (folders relative to ``base_dir``, the distro).
+def types_for(settings: RosSettings | None, base_dir: str | Path, extra: Sequence[str | Path] = ()) -> RosTypes:
+    """The interface types a document's settings name (folders relative to ``base_dir``, the distro), and ``extra``.
 
     Raises:
         DiagnosticError: the folders' interface files cannot be read (the loader's diagnostics).
     """
     from costbt_backends.ros2.interfaces import load_types
 
+    extra_paths = [Path(p) for p in extra]
     if settings is None:
-        return load_types()
+        return load_types(paths=extra_paths)
     paths = [Path(base_dir) / p for p in settings.interfaces]
-    return load_types(distro=settings.distro or "humble", paths=paths)
+    return load_types(distro=settings.distro or "humble", paths=[*paths, *extra_paths])
 
 
 def _span(spans: tuple[tuple[str, SourceSpan], ...], name: str, *fallbacks: SourceSpan | None) -> SourceSpan:

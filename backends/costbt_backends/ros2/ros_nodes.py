@@ -90,11 +90,8 @@ def as_status(value: object) -> int:
 
 
 def resolve(node: Ros2Node, name: str) -> str:
-    """``name`` resolved against ``node``'s namespace."""
-    resolver: Callable[[str], str] | None = getattr(node, "resolve_name", None)
-    if resolver is not None:
-        return resolver(name)
-    return name if name.startswith("/") else "/" + name  # resolved by Ros2Node.resolve_name once merged
+    """``name`` resolved against ``node``'s namespace and remappings (:meth:`Ros2Node.resolve_name`)."""
+    return node.resolve_name(name)
 
 
 class LatestMessage:

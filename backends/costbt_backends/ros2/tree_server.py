@@ -64,6 +64,7 @@ from costbt_dsl.runtime.status import FAILURE, IDLE, RUNNING, SUCCESS, status_na
 
 if TYPE_CHECKING:
     from costbt_backends.ros2.interfaces import ActionTypes
+    from costbt_backends.ros2.node import Ros2Node
     from costbt_dsl.backend import RunRequest
     from costbt_dsl.loader import Loaded
     from costbt_dsl.runtime.trace import TraceFile
@@ -155,17 +156,9 @@ def served_trees(documents: Sequence[Loaded]) -> tuple[dict[str, ServedTree], st
     return trees, default
 
 
-def action_name(node: Any, name: str = DEFAULT_ACTION) -> str:
-    """``name`` as a ROS name of ``node``: absolute unchanged; ``~/x`` → ``<ns>/<node>/x``; ``x`` → ``<ns>/x``."""
-    resolve = getattr(node, "resolve_name", None)
-    if callable(resolve):  # Ros2Node.resolve_name (namespace, remappings) where the node has it
-        return str(resolve(name))
-    namespace = str(getattr(node, "namespace", "/")).rstrip("/")
-    if name.startswith("/"):
-        return name
-    if name.startswith("~"):
-        return f"{namespace}/{node.name}{name[1:]}"
-    return f"{namespace}/{name}"
+def action_name(node: Ros2Node, name: str = DEFAULT_ACTION) -> str:
+    """``name`` as a ROS name of ``node`` (``~/execute_tree`` → ``<ns>/<node>/execute_tree``; ``resolve_name``)."""
+    return node.resolve_name(name)
 
 
 def apply_payload(bb: Blackboard, payload: str) -> list[str]:
