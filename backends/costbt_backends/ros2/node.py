@@ -187,7 +187,7 @@ class Publisher:
         self._codec = node.codec
         self._sample_type = node.wire.topic_type(ros_type)
         topic = node.topic(topic_name(name), ros_type, profile)
-        self._writer = DataWriter(node.participant, topic, qos=profile.to_dds())
+        self._writer = DataWriter(node.participant, topic, qos=profile.to_dds(node.type_user_data(ros_type)))
         node.endpoint(self._writer, is_reader=False)
 
     def publish(self, message: object) -> None:
@@ -225,7 +225,7 @@ class Subscription:
         self.dropped = 0
         self.received = 0
         topic = node.topic(topic_name(name), ros_type, profile)
-        qos = profile.to_dds()
+        qos = profile.to_dds(node.type_user_data(ros_type))
         if ignore_own:  # this participant's own writers are not delivered here (nor waited on: see subscription)
             qos = qos + Qos(Policy.IgnoreLocal.Participant)
         self._reader: DataReader[RawSample] = DataReader(
@@ -260,7 +260,7 @@ def _service_writer(
     writer: DataWriter[Any] = DataWriter(
         node.participant,
         node.topic(topic, ros_type, ros_qos.SERVICES, request_header=True),
-        qos=profile.to_dds(user_data),
+        qos=profile.to_dds(user_data + node.type_user_data(ros_type)),
     )
     node.endpoint(writer, is_reader=False)
     return writer
@@ -277,7 +277,7 @@ def _service_reader(
     reader: DataReader[RawSample] = DataReader(
         node.participant,
         node.topic(topic, ros_type, ros_qos.SERVICES, request_header=True),
-        qos=ros_qos.SERVICES.to_dds(user_data),
+        qos=ros_qos.SERVICES.to_dds(user_data + node.type_user_data(ros_type)),
         listener=Listener(on_data_available=on_data),
     )
     node.endpoint(reader, is_reader=True)
@@ -531,6 +531,13 @@ class Ros2Node:
     def full_name(self) -> str:
         """The node's fully qualified name (``/robot1/boxer``), as ``ros2 node list`` prints it."""
         return f"{self.namespace.rstrip('/')}/{self.name}"
+
+    def type_user_data(self, ros_type: str) -> str:
+        """``typehash=RIHS01_…;`` for an endpoint of ``ros_type`` under Jazzy (what rmw_cyclonedds appends to
+        USER_DATA, e.g. for ``ros2 topic info -v``); empty under Humble, which announces no hashes."""
+        if self.types.distro != "jazzy":
+            return ""
+        return f"typehash={self.types.type_hash(ros_type)};"
 
     def resolve_name(self, name: str) -> str:
         """``name`` fully qualified for this node, remappings applied (ROS 2's rules; module :mod:`.names`).
