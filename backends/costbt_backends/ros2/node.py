@@ -71,8 +71,8 @@ DOMAIN_ENV = "ROS_DOMAIN_ID"
 #: Largest domain id ROS 2 allows with Cyclone's default port mapping (rmw: 0..232).
 MAX_DOMAIN_ID = 232
 
-#: How long a service waits for the asking client's reply reader before replying anyway (s).
-REPLY_MATCH_TIMEOUT = 1.0
+#: How long a reply waits for the asking client's reply reader to be matched before it is dropped (s).
+REPLY_MATCH_TIMEOUT = 10.0
 
 _LOG = logging.getLogger(__name__)
 
@@ -407,7 +407,11 @@ class ServiceServer:
         user_data = f"serviceid={node.next_endpoint_id()};"
         self._sample_type = node.wire.topic_type(response_type, request_header=True)
         self._writer = _service_writer(node, reply_topic, response_type, user_data, profile)
+        self._late = _LateReplies(self._client_reader_matched, self._write, node, name)
         self._reader = _service_reader(node, request_topic, request_type, user_data, self._on_request)
+
+    def _write(self, payload: bytes) -> None:
+        self._writer.write(self._sample_type.of(payload))
 
     def _on_request(self, reader: DataReader[RawSample] | None) -> None:
         for sample, (header, request) in _decoded(reader, self._decode, self._drop):
@@ -448,15 +452,69 @@ class ServiceServer:
             # Discovery is not symmetric: the client may see this service before this reply writer
             # sees the client's reply reader, and a reply written then is lost. Like rmw_send_response,
             # wait (boundedly) for the reader of the client that asked.
-            if client_id is not None:
-                deadline = _Deadline(REPLY_MATCH_TIMEOUT)
-                pause = threading.Event()
-                while not self._client_reader_matched(client_id) and not deadline.expired():
-                    pause.wait(0.005)
             payload = self._codec.encode_request(header, response, self.response_type)
-            self._writer.write(self._sample_type.of(payload))
+            if client_id is None or self._client_reader_matched(client_id):
+                self._write(payload)
+            else:  # held off this (listener) thread until the client's reader is matched
+                self._late.add(client_id, payload)
 
         return reply
+
+
+class _LateReplies:
+    """Replies held until the server's reply writer has matched the reader of the client that asked.
+
+    Discovery is not symmetric: a client may see the service (and send) before the service's reply
+    writer sees the client's reply reader, and a reply written then is lost. Like rmw's
+    ``send_response``, the reply waits for that reader, here on a thread of its own (started when a
+    reply has to wait, ended when none does), so Cyclone's listener thread that runs the handler is
+    never held; a reply whose reader does not come within :data:`REPLY_MATCH_TIMEOUT` is dropped
+    with a warning.
+    """
+
+    def __init__(
+        self, matched: Callable[[str], bool], write: Callable[[bytes], None], node: Ros2Node, name: str
+    ) -> None:
+        self._matched = matched
+        self._write = write
+        self._node = node
+        self._name = name
+        self._cond = threading.Condition()
+        self._pending: list[tuple[str, bytes, _Deadline]] = []
+        self._running = False
+
+    def add(self, client_id: str, payload: bytes) -> None:
+        """Write ``payload`` once ``client_id``'s reader is matched (or drop it after the timeout)."""
+        with self._cond:
+            self._pending.append((client_id, payload, _Deadline(REPLY_MATCH_TIMEOUT)))
+            if not self._running:
+                self._running = True
+                threading.Thread(target=self._run, name=f"late-replies{self._name}", daemon=True).start()
+            self._cond.notify()
+
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                if not self._pending or self._node.closed:
+                    self._running = False
+                    return
+                pending, self._pending = self._pending, []
+            waiting = []
+            for client_id, payload, deadline in pending:
+                if self._matched(client_id):
+                    try:
+                        self._write(payload)
+                    except Exception as exc:  # the node closed meanwhile: its writer is gone
+                        if not self._node.closed:
+                            self._node.warn(f"{self._name}: could not write a reply: {exc}")
+                elif deadline.expired():
+                    self._node.warn(f"{self._name}: dropped a reply: client {client_id}'s reader never matched")
+                else:
+                    waiting.append((client_id, payload, deadline))
+            with self._cond:
+                self._pending[:0] = waiting
+                if waiting:
+                    self._cond.wait(0.005)
 
 
 class Ros2Node:
@@ -658,6 +716,11 @@ class Ros2Node:
     ) -> ServiceServer:
         """A server of service ``name``: ``handler(request, reply)``, see :class:`ServiceServer`."""
         return ServiceServer(self, self.resolve_name(name), request_type, response_type, handler, profile)
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has run."""
+        return self._closed
 
     def close(self) -> None:
         """Announce the node gone, delete every reader and writer, then the participant (idempotent)."""
