@@ -26,6 +26,7 @@ from costbt_backends.ros2.action_common import (
     uuid_bytes,
     uuid_message,
 )
+from costbt_backends.ros2.cdr import StatusEntry, decode_status_array
 from costbt_backends.ros2.interfaces import CANCEL_GOAL_REQUEST, CANCEL_GOAL_RESPONSE, GOAL_STATUS_ARRAY, ActionTypes
 from costbt_backends.ros2.node import Ros2Node, ServiceUnavailable
 
@@ -96,7 +97,9 @@ class ActionClient:
         self._get_result = node.client(self.names.get_result, action.get_result_request, action.get_result_response)
         self._cancel = node.client(self.names.cancel_goal, CANCEL_GOAL_REQUEST, CANCEL_GOAL_RESPONSE)
         node.subscription(self.names.feedback, action.feedback_message, self._on_feedback, ros_qos.DEFAULT)
-        node.subscription(self.names.status, GOAL_STATUS_ARRAY, self._on_status, ros_qos.ACTION_STATUS)
+        node.subscription(
+            self.names.status, GOAL_STATUS_ARRAY, self._on_status, ros_qos.ACTION_STATUS, decode=decode_status_array
+        )
 
     def is_ready(self) -> bool:
         """Whether a server is matched on all three services."""
@@ -207,13 +210,14 @@ class ActionClient:
         if mine and self._on_feedback_cb is not None:
             self._on_feedback_cb(goal_id, message.feedback)
 
-    def _on_status(self, message: Any) -> None:
+    def _on_status(self, entries: list[StatusEntry]) -> None:
+        """A status array (decoded directly: it lists every goal the server keeps, and comes often)."""
         latest: dict[bytes, GoalStatus] = {}
-        for entry in message.status_list:
+        for goal_id, _sec, _nanosec, status in entries:
             try:
-                latest[uuid_bytes(entry.goal_info.goal_id)] = GoalStatus(int(entry.status))
+                latest[goal_id] = GoalStatus(status)
             except ValueError:
-                self.node.warn(f"{self.names.status}: unknown goal status {entry.status}")
+                self.node.warn(f"{self.names.status}: unknown goal status {status}")
         with self._lock:
             self._last_status = latest
             for goal_id, status in latest.items():

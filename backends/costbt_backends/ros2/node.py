@@ -214,11 +214,13 @@ class Subscription:
         callback: Callable[[Any], None],
         profile: ros_qos.Profile,
         ignore_own: bool = False,
+        decode: Callable[[bytes], Any] | None = None,
     ) -> None:
         """Create the reader (use :meth:`Ros2Node.subscription`)."""
         self.name = name
         self.ros_type = ros_type
         self._codec = node.codec
+        self._decoder = decode
         self._warn = node.warn
         self._callback = callback
         #: Samples dropped as malformed, and samples delivered to the callback.
@@ -242,6 +244,8 @@ class Subscription:
             _guarded(self._callback, message, self._warn, self.name)
 
     def _decode(self, payload: bytes) -> Any:
+        if self._decoder is not None:
+            return self._decoder(payload)
         return self._codec.decode(payload, self.ros_type)
 
     def _drop(self, exc: MalformedSample) -> None:
@@ -692,15 +696,19 @@ class Ros2Node:
         callback: Callable[[Any], None],
         profile: ros_qos.Profile = ros_qos.DEFAULT,
         ignore_own: bool = False,
+        decode: Callable[[bytes], Any] | None = None,
     ) -> Subscription:
         """A subscription to ``ros_type`` on topic ``name``; ``callback(message)`` per valid sample.
+
+        ``decode``: turns a sample's CDR bytes into what the callback gets, instead of the generic
+        decoder (raising :class:`~costbt_backends.ros2.cdr.MalformedSample` for a bad sample).
 
         ``ignore_own``: samples this node publishes on the same topic are not delivered to it. A node
         that both publishes and subscribes a topic should set it: a local delivery runs the reader's
         listener in the writing thread, and a write racing a listener already running for a remote
         sample deadlocked the robot process in ``DataWriter.write``.
         """
-        return Subscription(self, self.resolve_name(name), ros_type, callback, profile, ignore_own)
+        return Subscription(self, self.resolve_name(name), ros_type, callback, profile, ignore_own, decode)
 
     def client(self, name: str, request_type: str, response_type: str) -> ServiceClient:
         """A client of service ``name``."""
