@@ -3,7 +3,7 @@
 <package format="3">
   <name>costbt_interfaces</name>
   <version>0.1.0</version>
-  <description>Interfaces between costbt (cost-based behavior trees) and a robot: the ExecuteTask action and the HumanIntention message.</description>
+  <description>Interfaces between costbt (cost-based behavior trees) and ROS 2: the ExecuteTask action (a robot task), the ExecuteTree action (start, watch and cancel a tree) and the HumanIntention message.</description>
   <maintainer email="costbt@costbt.dev">costbt</maintainer>
   <license>MIT</license>
 
