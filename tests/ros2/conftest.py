@@ -1,9 +1,13 @@
 """Fixtures for the ros2 transport tests: the interface files, and a private loopback DDS domain per test.
 
 Every DDS test gets its own ``ROS_DOMAIN_ID`` and a ``CYCLONEDDS_URI`` that binds Cyclone to the
-loopback interface only and tags discovery with this process's :data:`DISCOVERY_TAG`, so tests neither
-see each other, nor the tests of another pytest process that drew the same domain id, nor leave the
-machine; every node a test makes through :func:`make_node` is closed after it. cyclonedds and rosbags
+loopback interface only and tags discovery with a tag of its own (this process's
+:data:`DISCOVERY_TAG` and the test's number), so tests neither see each other, nor the tests of
+another pytest process that drew the same domain id, nor leave the machine; every node a test makes
+through :func:`make_node` is closed after it. The tag is per test because domain ids are reused
+within a process (there are fewer than 233 and more DDS tests): a participant of an earlier test
+that is still in discovery (a killed server whose lease a test made an hour long) would otherwise
+answer a later test on the same id. cyclonedds and rosbags
 come with the ``[ros2]`` extra: under CI (CI=true) their absence fails the tests, elsewhere it skips them.
 """
 
@@ -24,12 +28,18 @@ INTERFACES = REPO / "backends" / "costbt_interfaces"
 #: engineer's run on the same machine and domain id) are ignored, so a test never sees a foreign action
 #: server or publisher. Subprocesses a test starts inherit ``CYCLONEDDS_URI`` and so the tag.
 DISCOVERY_TAG = f"costbt-tests-{os.getpid()}-{uuid.uuid4().hex[:12]}"
-#: Cyclone configuration for the tests: loopback only (multicast kept for discovery on lo), this
-#: process's discovery tag.
-LOOPBACK_URI = (
-    "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces></General>"
-    f"<Discovery><Tag>{DISCOVERY_TAG}</Tag></Discovery></Domain></CycloneDDS>"
-)
+
+
+def loopback_uri(tag: str) -> str:
+    """Cyclone configuration for the tests: loopback only (multicast kept for discovery on lo), discovery ``tag``."""
+    return (
+        "<CycloneDDS><Domain><General><Interfaces><NetworkInterface name='lo'/></Interfaces></General>"
+        f"<Discovery><Tag>{tag}</Tag></Discovery></Domain></CycloneDDS>"
+    )
+
+
+#: Numbers the tests' discovery tags.
+_TAGS = itertools.count(1)
 #: Test domains are drawn from this range (ROS 2 allows 0..232; 0 is everyone's default).
 _DOMAINS = itertools.cycle(range(100 + os.getpid() % 50, 233))
 
@@ -58,7 +68,7 @@ def domain(monkeypatch: pytest.MonkeyPatch) -> int:
     """A fresh DDS domain id, set as ROS_DOMAIN_ID, with Cyclone restricted to loopback."""
     domain_id = next(_DOMAINS)
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
-    monkeypatch.setenv("CYCLONEDDS_URI", LOOPBACK_URI)
+    monkeypatch.setenv("CYCLONEDDS_URI", loopback_uri(f"{DISCOVERY_TAG}-{next(_TAGS)}"))
     monkeypatch.setenv("COSTBT_INTERFACES_DIR", str(INTERFACES))
     return domain_id
 
