@@ -50,6 +50,18 @@ class NodeRuntimeError(Exception):
         self.source = source
 
 
+class PostConditionError(NodeRuntimeError):
+    """A post-condition script (``_onSuccess``, ``_onFailure``, ``_post``) of ``node`` raised.
+
+    The node's tick had completed by then: ``status`` is what it returned (and stored), so an observer
+    can still report the tick before the error.
+    """
+
+    def __init__(self, message: str, node: RuntimeNode, status: int) -> None:
+        super().__init__(message, node)
+        self.status = status
+
+
 class CompiledScript(Protocol):
     """A parsed BT.CPP script (see :mod:`costbt_dsl.scripting`)."""
 
@@ -225,6 +237,11 @@ class RuntimeNode:
     kind: ClassVar[str] = "action"
     #: Set True on node classes that are leaves as far as the trace is concerned.
     is_leaf: ClassVar[bool] = True
+    #: The pre-condition attribute (``_failureIf``, ``_successIf``, ``_skipIf``, ``_while``) that decided
+    #: the node's last tick instead of its own tick (which was then not run, as in BT.CPP); None when
+    #: its own tick ran. Set by :func:`install_conditions` on every tick of a node that has
+    #: pre/post-conditions; the class default (None) stands for every other node.
+    precondition_fired: str | None = None
 
     def __init__(
         self,
@@ -410,38 +427,49 @@ def install_conditions(node: RuntimeNode, scripts: dict[str, CompiledScript]) ->
         return
     inner: Callable[[], int] = node.execute_tick
     bb = node.bb
+    has_post = on_success is not None or on_failure is not None or post is not None
+
+    def post_scripts(st: int) -> None:
+        try:
+            if st == SUCCESS:
+                if on_success is not None:
+                    on_success.run(bb)
+                if post is not None:
+                    post.run(bb)
+            elif st == FAILURE:
+                if on_failure is not None:
+                    on_failure.run(bb)
+                if post is not None:
+                    post.run(bb)
+        except ScriptRuntimeError as exc:  # the tick itself completed: say with which status
+            raise PostConditionError(str(exc), node, st) from None
 
     def execute_tick() -> int:
         prev = node.status
         st = IDLE
+        fired: str | None = None
         if prev == IDLE or prev == SKIPPED:
             if failure_if is not None and failure_if.test(bb):
-                st = FAILURE
+                st, fired = FAILURE, "_failureIf"
             elif success_if is not None and success_if.test(bb):
-                st = SUCCESS
+                st, fired = SUCCESS, "_successIf"
             elif skip_if is not None and skip_if.test(bb):
-                st = SKIPPED
+                st, fired = SKIPPED, "_skipIf"
             elif while_ is not None and not while_.test(bb):
-                st = SKIPPED
+                st, fired = SKIPPED, "_while"
         elif prev == RUNNING and while_ is not None and not while_.test(bb):
+            node.precondition_fired = "_while"
             node.reset()
             return SKIPPED
-        if st == IDLE:
+        node.precondition_fired = fired
+        if fired is None:
             st = inner()
         elif st == SKIPPED:
             return SKIPPED
         else:
             node.status = st
-        if st == SUCCESS:
-            if on_success is not None:
-                on_success.run(bb)
-            if post is not None:
-                post.run(bb)
-        elif st == FAILURE:
-            if on_failure is not None:
-                on_failure.run(bb)
-            if post is not None:
-                post.run(bb)
+        if has_post:
+            post_scripts(st)
         return st
 
     def guarded_tick() -> int:
@@ -462,38 +490,67 @@ def instrument(node: RuntimeNode, observer: Observer) -> None:
     """Wrap one node so that ``observer`` hears its leaf ticks, halts and status changes.
 
     Call on every node before :meth:`RuntimeNode.prepare`; un-observed trees pay nothing.
+
+    Each status change is reported once: a node reset inside its own tick (a ``_while`` that turned
+    false halts it) has reported its change to IDLE already. A leaf whose post-condition raised after
+    its tick completed (:class:`PostConditionError`) is still reported (``on_leaf``, ``on_status``)
+    before the error goes on.
     """
     inner_tick: Callable[[], int] = node.execute_tick
     inner_reset: Callable[[], None] = node.reset
     on_status = observer.on_status
     on_halt = observer.on_halt
+    resets = 0  # resets of this node so far: one during its own tick reported the change to IDLE
+
+    def completed(exc: PostConditionError, old: int, leaf: bool) -> None:
+        """Report the tick that completed before its post-condition raised."""
+        if exc.node is node:
+            if leaf:
+                observer.on_leaf(node, exc.status)
+            new = node.status
+            if new != old:
+                on_status(node, old, new)
 
     if node.is_leaf:
         on_leaf = observer.on_leaf
 
         def execute_tick() -> int:
             old = node.status
-            st = inner_tick()
+            seen = resets
+            try:
+                st = inner_tick()
+            except PostConditionError as exc:
+                completed(exc, old, True)
+                raise
             on_leaf(node, st)
+            base = old if seen == resets else IDLE
             new = node.status
-            if new != old:
-                on_status(node, old, new)
+            if new != base:
+                on_status(node, base, new)
             return st
 
     else:
 
         def execute_tick() -> int:
             old = node.status
-            st = inner_tick()
+            seen = resets
+            try:
+                st = inner_tick()
+            except PostConditionError as exc:
+                completed(exc, old, False)
+                raise
+            base = old if seen == resets else IDLE
             new = node.status
-            if new != old:
-                on_status(node, old, new)
+            if new != base:
+                on_status(node, base, new)
             return st
 
     def reset() -> None:
+        nonlocal resets
         old = node.status
         if old == RUNNING:
             on_halt(node)
+        resets += 1
         inner_reset()
         if old != IDLE:
             on_status(node, old, IDLE)

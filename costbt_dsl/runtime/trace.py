@@ -26,7 +26,7 @@ from costbt_dsl.runtime.engine import Tree
 from costbt_dsl.runtime.interrupt import signal_gate
 from costbt_dsl.runtime.node import NodeRuntimeError, RuntimeNode
 from costbt_dsl.runtime.runner import RunObserver
-from costbt_dsl.runtime.status import STATUS_NAMES
+from costbt_dsl.runtime.status import IDLE, RUNNING, STATUS_NAMES
 
 TRACE_VERSION = 1
 #: Integers longer than this (about 4000 decimal digits) are written as a note: Python cannot print them.
@@ -157,16 +157,35 @@ class TraceWriter(RunObserver):
 
     # -- node events ------------------------------------------------------------------------
     def on_leaf(self, node: RuntimeNode, status: int) -> None:
-        """``leaf``."""
-        self._event("leaf", node=node.name, id=node.id, path=node.path, status=STATUS_NAMES[status])
+        """``leaf``; with ``precondition`` when a pre-condition decided the tick (the leaf's own tick did not run)."""
+        fired = node.precondition_fired
+        if fired is None:
+            self._event("leaf", node=node.name, id=node.id, path=node.path, status=STATUS_NAMES[status])
+        else:
+            self._event(
+                "leaf", node=node.name, id=node.id, path=node.path, status=STATUS_NAMES[status], precondition=fired
+            )
 
     def on_halt(self, node: RuntimeNode) -> None:
-        """``halt``."""
-        self._event("halt", node=node.name, id=node.id, path=node.path, kind=node.kind)
+        """``halt``; with ``precondition`` (``_while``) when the node's own ``_while`` turned false."""
+        fired = node.precondition_fired
+        if fired is None:
+            self._event("halt", node=node.name, id=node.id, path=node.path, kind=node.kind)
+        else:  # a RUNNING node's last tick was its own: set only by the _while halting it now
+            self._event("halt", node=node.name, id=node.id, path=node.path, kind=node.kind, precondition=fired)
 
     def on_status(self, node: RuntimeNode, old: int, new: int) -> None:
-        """``status``."""
-        self._event("status", path=node.path, **{"from": STATUS_NAMES[old], "to": STATUS_NAMES[new]})
+        """``status``; with ``precondition`` when the change is the pre-condition's doing.
+
+        That is IDLE → SUCCESS/FAILURE (``_failureIf``, ``_successIf``) and RUNNING → IDLE (a ``_while``
+        halt); the later reset of a node a pre-condition completed (SUCCESS/FAILURE → IDLE) is its
+        parent's doing, and is written without it.
+        """
+        fired = node.precondition_fired
+        changed = {"from": STATUS_NAMES[old], "to": STATUS_NAMES[new]}
+        if fired is not None and (old == IDLE or old == RUNNING):
+            changed["precondition"] = fired
+        self._event("status", path=node.path, **changed)
 
     # -- run events -------------------------------------------------------------------------
     def on_tick(self, tick: int, time: float) -> None:
