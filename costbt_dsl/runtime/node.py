@@ -414,6 +414,11 @@ def install_conditions(node: RuntimeNode, scripts: dict[str, CompiledScript]) ->
 
     ``scripts`` maps attribute names (``_failureIf`` …) to compiled scripts. ``_onHalted`` is kept
     on the node (``reset()`` runs it); the others become a wrapper around the node's own tick.
+
+    When a pre-condition decides a tick, the node's own tick is not called (BT.CPP's ``executeTick``):
+    the wrapper stores the status (not SKIPPED) and records the attribute in
+    ``node.precondition_fired``, which it sets back to None on every tick the node's own tick runs.
+    A post-condition that raises is a :class:`PostConditionError` carrying the tick's status.
     """
     node.halted_script = scripts.get("_onHalted")
     failure_if = scripts.get("_failureIf")
