@@ -162,3 +162,35 @@ def test_diagram_and_plot_read_a_trace_with_preconditions(tmp_path: Path) -> Non
     assert out.read_text().strip()
     code, stdout, err = invoke("plot", path, "-o", str(tmp_path / "plots"))
     assert code == 0, stdout + err
+
+
+def test_once_mode_internal_retick_and_subtree(tmp_path: Path) -> None:
+    # SequenceWithMemory yields after A: in once mode the root is re-ticked inside the same call, and
+    # there B is decided by _skipIf and the SubTree by _failureIf (its leaf C is not ticked: its queue kept)
+    tree = """\
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Fallback>
+      <SequenceWithMemory>
+        <Grasp name="A"/>
+        <Grasp name="B" _skipIf="go == 0"/>
+        <SubTree ID="Inner" name="In" _failureIf="go == 0"/>
+      </SequenceWithMemory>
+      <SubTree ID="Inner" name="In2"/>
+    </Fallback>
+  </BehaviorTree>
+  <BehaviorTree ID="Inner"><Grasp name="C"/></BehaviorTree>
+  <TreeNodesModel><Action ID="Grasp"/></TreeNodesModel>
+</root>
+"""
+    script = "ticks: 1\nblackboard: {go: 0}\nleaves:\n  C: [SUCCESS, FAILURE]\n"
+    _, events = run_traced(tmp_path, tree, script, "once")
+    leaves = [(e["node"], e["status"], e.get("precondition")) for e in events if e["event"] == "leaf"]
+    assert leaves == [("A", "SUCCESS", None), ("B", "SKIPPED", "_skipIf"), ("C", "SUCCESS", None)]
+    inner = [
+        (e["from"], e["to"], e.get("precondition")) for e in events if e["event"] == "status" and e["path"] == "In"
+    ]
+    assert inner == [("IDLE", "FAILURE", "_failureIf"), ("FAILURE", "IDLE", None)]
+    # the only real tick of C (under In2) returned its first entry
+    c = [e["path"] for e in events if e["event"] == "leaf" and e["node"] == "C"]
+    assert c == ["In2/C"]
