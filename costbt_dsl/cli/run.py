@@ -1,5 +1,5 @@
 """``costbt run FILE [--backend …] [--script S.yaml] [--ticks N] [--until-done] [--tick-mode …] [--trace T]
-[--ros-args … [--]]``."""
+[--btlog L.btlog] [--ros-args … [--]]``."""
 
 from __future__ import annotations
 
@@ -66,6 +66,10 @@ def run(
     until_done: Annotated[bool, typer.Option("--until-done", help="Stop at the first SUCCESS or FAILURE.")] = False,
     tick_mode: Annotated[TickMode | None, typer.Option("--tick-mode", help="once (default) or exactly-once.")] = (None),
     trace: Annotated[str | None, typer.Option("--trace", help="Write the JSON Lines trace here.")] = None,
+    btlog: Annotated[
+        str | None,
+        typer.Option("--btlog", help="Write a Groot2 log of the run here (BT.CPP's FileLogger2, a .btlog file)."),
+    ] = None,
     plots: Annotated[
         str | None,
         typer.Option(
@@ -113,9 +117,12 @@ def run(
     name:=value (use_sim_time), --params-file FILE, -e/--enclave; see docs/ros2.md.
     """
     from costbt_dsl.backend import RunRequest, backend_factory, backend_warnings, effective_tick_mode
+    from costbt_dsl.groot.cli_output import btlog_write_failure, open_btlog
+    from costbt_dsl.groot.fanout import combine
     from costbt_dsl.runtime.runner import RunOptions
 
     check_trace_option(trace)
+    _check_btlog_option(btlog, trace)
     check_path_option(plots, "--plots", "a folder name")
     check_path_option(script, "--script")
     check_path_option(scenario, "--scenario")
@@ -158,14 +165,22 @@ def run(
     mode = guarded(lambda: effective_tick_mode(be, request), fmt) if trace else ""  # checks the script/scenario
     with contextlib.ExitStack() as stack:
         inputs = _run_inputs(file, [script, scenario, *(nodes or ())], loaded)
+        logger = open_btlog(stack, btlog, loaded, inputs, fmt) if btlog else None
         stream = open_trace_file(stack, trace, fmt, inputs, held=True) if trace else None
         writer = _starting_writer(stream, loaded.main_tree or "", backend, mode) if stream else None
-        outcome = guarded(lambda: be.run(loaded, request, writer), fmt)
+        observer = combine(writer, logger)
+        outcome = guarded(lambda: be.run(loaded, request, observer), fmt)
         if stream is not None:
             stream.begin()  # a run that never ticked still writes its trace
+        if logger is not None:
+            logger.begin(0.0)  # and its .btlog (the header alone)
     trace_failure = trace_write_failure(stream)
     if trace_failure is not None:
         print_diagnostics([trace_failure], fmt)
+    btlog_failure = btlog_write_failure(logger)
+    if btlog_failure is not None:
+        print_diagnostics([btlog_failure], fmt)
+        trace_failure = trace_failure or btlog_failure
     if plots and trace and trace_failure is None:
         from costbt_dsl.plot import write_plots
 
@@ -184,6 +199,17 @@ def run(
     if trace_failure is not None:
         raise typer.Exit(EXIT_INVALID)
     raise typer.Exit(EXIT_FAILURE if outcome.status == FAILURE else EXIT_OK)
+
+
+def _check_btlog_option(btlog: str | None, trace: str | None) -> None:
+    """``--btlog`` names a ``.btlog`` file other than the trace (a usage error, exit 2, otherwise)."""
+    check_path_option(btlog, "--btlog")
+    if btlog is None:
+        return
+    if not btlog.endswith(".btlog"):
+        usage_error(f"--btlog needs a file name ending in .btlog (Groot2 recognises the log by it), not '{btlog}'")
+    if trace is not None and os.path.abspath(trace) == os.path.abspath(btlog):
+        usage_error("--btlog and --trace name the same file; give each its own")
 
 
 def _ros_args(tokens: list[str] | None, backend: str) -> list[str] | None:
