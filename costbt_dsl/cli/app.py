@@ -17,6 +17,7 @@ from costbt_dsl.cli.run import run
 from costbt_dsl.cli.schema import schema
 from costbt_dsl.cli.serve import serve
 from costbt_dsl.cli.sweep import sweep
+from costbt_dsl.cli.trace import trace_app
 from costbt_dsl.cli.validate import validate
 
 app = typer.Typer(
@@ -39,5 +40,6 @@ app.command("serve")(interruptible(serve))
 app.command("plot")(interruptible(plot))
 app.command("sweep")(interruptible(sweep))
 app.add_typer(ros2_app, name="ros2")
+app.add_typer(trace_app, name="trace")
 
 __all__ = ["app", "main"]

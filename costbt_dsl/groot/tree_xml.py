@@ -47,12 +47,17 @@ _INDENT = "    "
 
 @dataclass(frozen=True)
 class GrootNode:
-    """One node instance as BT.CPP numbers it: ``uid``, registration ``id``, ``full_path``, its instance's position."""
+    """One node instance as BT.CPP numbers it: ``uid``, registration ``id``, ``full_path``, its instance's position.
+
+    ``path`` is the same node's path in costbt's trace, which keeps a written name even when it
+    equals the ID (BT.CPP then says ``ID::uid``).
+    """
 
     uid: int
     id: str
     full_path: str
     subtree: int
+    path: str
 
 
 @dataclass
@@ -130,7 +135,9 @@ class _Builder:
         uid = len(self.nodes) + 1
         prefix = f"{path}/" if path else ""
         full_path = prefix + node_name(node, uid)
-        self.nodes.append(GrootNode(uid, node.id, full_path, position))
+        ident = node.subtree_id if node.subtree_id is not None else node.id
+        costbt_path = prefix + (node.name if node.name is not None else f"{ident}::{uid}")
+        self.nodes.append(GrootNode(uid, node.id, full_path, position, costbt_path))
         self.subtrees[position].uids.append(uid)
         indent = _INDENT * depth
         spec = self.catalogue.get(node.id)
