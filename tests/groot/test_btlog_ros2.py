@@ -1,0 +1,61 @@
+"""``costbt run --backend ros2 --btlog``: the option reaches the ros2 backend through the run observer.
+
+A tree of built-in nodes needs no ROS peer; the run still joins a DDS domain, so it gets the
+isolation of ``tests/ros2/conftest.py`` (its loopback-only Cyclone configuration with a discovery
+tag of its own, and a domain id drawn from its range), loaded here under a name of its own.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from btlog_reader import read_log
+
+REPO = Path(__file__).resolve().parents[2]
+COSTBT = str(Path(sys.executable).parent / "costbt")
+_spec = importlib.util.spec_from_file_location("groot_ros2_isolation", REPO / "tests" / "ros2" / "conftest.py")
+assert _spec is not None and _spec.loader is not None
+_ros2 = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_ros2)
+
+TREE = """<root BTCPP_format="4" main_tree_to_execute="M">
+  <BehaviorTree ID="M">
+    <Sequence>
+      <Sleep name="wait" msec="50"/>
+      <AlwaysSuccess name="done"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
+"""
+
+
+@pytest.fixture()
+def domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    """A DDS domain of the ros2 tests' range, loopback only, with this module's discovery tag."""
+    domain_id = next(_ros2._DOMAINS)
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+    monkeypatch.setenv("CYCLONEDDS_URI", _ros2.LOOPBACK_URI)
+    return int(domain_id)
+
+
+def test_a_ros2_run_logs_in_wall_time(tmp_path: Path, domain: int) -> None:
+    tree, btlog = tmp_path / "t.xml", tmp_path / "ros.btlog"
+    tree.write_text(TREE, encoding="utf-8")
+    done = subprocess.run(
+        [COSTBT, "run", str(tree), "--backend", "ros2", "--btlog", str(btlog)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    log = read_log(btlog.read_bytes())
+    pairs = [(uid, st) for _, uid, st in log.records]
+    # wait RUNNING, Sequence RUNNING; later wait SUCCESS, done SUCCESS, both reset, Sequence SUCCESS then IDLE
+    assert pairs == [(2, 1), (1, 1), (2, 2), (3, 2), (2, 0), (3, 0), (1, 2), (1, 0)]
+    dts = [dt for dt, _, _ in log.records]
+    assert dts == sorted(dts)
+    assert dts[2] - dts[0] >= 50_000  # the Sleep's 50 ms, on the run's wall clock
