@@ -188,7 +188,7 @@ def _models(catalogue: Catalogue) -> list[str]:
         spec = catalogue[ident]
         tag = _KIND_TAGS.get(spec.kind, "Action")
         head = f'{_INDENT * 2}<{tag} ID="{escape_attribute(ident)}"'
-        if not spec.ports:
+        if not spec.ports and not spec.metadata:
             lines.append(head + "/>")
             continue
         lines.append(head + ">")
@@ -201,6 +201,10 @@ def _models(catalogue: Catalogue) -> list[str]:
                 pairs.append(("default", p.default))
             start = f"{_INDENT * 3}<{ptag}{_attrs(pairs)}"
             lines.append(f"{start}>{escape_text(p.doc)}</{ptag}>" if p.doc else start + "/>")
+        if spec.metadata:  # a model's <MetadataFields>, one <Metadata key="value"/> per entry
+            lines.append(f"{_INDENT * 3}<MetadataFields>")
+            lines.extend(f"{_INDENT * 4}<Metadata{_attrs([(k, v)])}/>" for k, v in spec.metadata)
+            lines.append(f"{_INDENT * 3}</MetadataFields>")
         lines.append(f"{_INDENT * 2}</{tag}>")
     return lines
 

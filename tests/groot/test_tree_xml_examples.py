@@ -113,3 +113,25 @@ def test_escaping_and_condition_order(tmp_path: Path) -> None:
         '<Script name="a&amp;b" _uid="1" code="msg:=&apos;hi &lt;x&gt;&apos;" _skipIf="false" _onSuccess="z:=2" '
         '_post="y:=1"/>' in made.xml
     )
+
+
+def test_a_custom_models_ports_and_metadata(tmp_path: Path) -> None:
+    path = tmp_path / "m.xml"
+    path.write_text(
+        '<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M"><Grasp obj="{o}"/></BehaviorTree>'
+        '<TreeNodesModel><Action ID="Grasp"><input_port name="obj" type="std::string">what to grasp</input_port>'
+        '<MetadataFields><Metadata category="arm"/></MetadataFields></Action></TreeNodesModel></root>',
+        encoding="utf-8",
+    )
+    loaded = load(str(path))
+    assert loaded.ok and loaded.document is not None and loaded.main_tree is not None, loaded.diagnostics
+    xml = groot_tree(loaded.document.tree_map(), loaded.main_tree, loaded.catalogue).xml
+    assert '<Grasp name="Grasp" _uid="1" obj="{o}"/>' in xml
+    assert (
+        '        <Action ID="Grasp">\n'
+        '            <input_port name="obj" type="std::string">what to grasp</input_port>\n'
+        "            <MetadataFields>\n"
+        '                <Metadata category="arm"/>\n'
+        "            </MetadataFields>\n"
+        "        </Action>\n"
+    ) in xml
