@@ -129,21 +129,39 @@ def test_uids_and_paths_are_btcpps(name: str, main: str, count: int) -> None:
 
 
 def test_runtime_uids_match() -> None:
-    """Every corpus tree the dry-run can build (not those with a custom control or decorator) numbers alike."""
+    """Every corpus tree the dry-run can build (not those with a custom control or decorator) numbers alike,
+    and a .btlog of a few ticks of it names, in each record, the element of that very node."""
+    import io
+
+    from btlog_reader import read_log
+
     from costbt_backends.dryrun.backend import DryRunBackend
     from costbt_backends.dryrun.script import DryRunScript
     from costbt_dsl.diagnostics import DiagnosticError
+    from costbt_dsl.groot.btlog import BtlogWriter
+    from costbt_dsl.runtime.runner import RunOptions, run
 
     built = 0
     for name, main, _count in _loaded_by_btcpp():
         loaded = load(str(CORPUS / name), allow_unknown=True)
         assert loaded.document is not None
+        made = groot_tree(loaded.document.tree_map(), main, loaded.catalogue)
+        sink = io.BytesIO()
+        writer = BtlogWriter(sink, made.xml)
         try:
-            tree = DryRunBackend().build(loaded, DryRunScript("<none>"), [])
+            tree = DryRunBackend().build(loaded, DryRunScript("<none>"), [writer])  # type: ignore[list-item]
         except DiagnosticError as exc:  # a custom node with children: the dry-run has no implementation
             assert all("takes children" in d.message for d in exc.diagnostics), exc.diagnostics
             continue
-        made = groot_tree(loaded.document.tree_map(), main, loaded.catalogue)
         assert [(n.uid, n.id) for n in tree.nodes] == [(n.uid, n.id) for n in made.nodes], name
+        outcome = run(tree, RunOptions(ticks=3), writer)
+        log = read_log(sink.getvalue())
+        elements = log.uids()
+        by_uid = {n.uid: n for n in tree.nodes}
+        for _dt, uid, _status in log.records:
+            tag = elements[uid].tag
+            assert tag == by_uid[uid].id, (name, uid, tag)
+        if outcome.error is None:  # (a script of the tree may raise: its records are still checked)
+            assert log.records, name
         built += 1
-    assert built >= 30
+    assert built >= 30  # of 61 (the others have custom controls or decorators, Nav2 or MoveIt Pro ones)
