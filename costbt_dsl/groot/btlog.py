@@ -37,7 +37,8 @@ MAGIC = b"BTCPP4-FileLogger2"
 VERSION = 1
 #: The largest ``dt`` a record holds (48 bits of µs, about 8.9 years).
 MAX_DT = (1 << 48) - 1
-HEADER_FIXED = len(MAGIC) + 1 + 4  # magic, version, xml_len
+#: Bytes before the XML (magic, version, XML length) and the size of one record.
+HEADER_FIXED = len(MAGIC) + 1 + 4
 RECORD_SIZE = 9
 
 

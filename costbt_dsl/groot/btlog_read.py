@@ -20,7 +20,7 @@ from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from costbt_dsl.groot.btlog import MAGIC, VERSION
+from costbt_dsl.groot.btlog import HEADER_FIXED, MAGIC, RECORD_SIZE, VERSION
 
 __all__ = ["BTLOG_CODES", "BtlogError", "BtlogFileContents", "parse_btlog", "records_from_trace", "trace_events"]
 
@@ -32,7 +32,7 @@ BTLOG_CODES = {
     "LOG004": "the trace to export names a node the tree has not, or is not a costbt trace",
 }
 _STATUS_NAMES = ("IDLE", "RUNNING", "SUCCESS", "FAILURE", "SKIPPED")
-_HEADER = len(MAGIC) + 1 + 4
+_HEADER = HEADER_FIXED
 
 
 class BtlogError(Exception):
@@ -69,11 +69,12 @@ def parse_btlog(data: bytes) -> BtlogFileContents:
         raise BtlogError("LOG003", f"the XML is not UTF-8 (byte {exc.start})") from None
     (t0,) = struct.unpack_from("<q", data, _HEADER + xml_len)
     body = memoryview(data)[_HEADER + xml_len + 8 :]
-    whole = len(body) - len(body) % 9
+    whole = len(body) - len(body) % RECORD_SIZE
     records = tuple(
-        (int.from_bytes(body[i : i + 6], "little"), *struct.unpack_from("<HB", body, i + 6)) for i in range(0, whole, 9)
+        (int.from_bytes(body[i : i + 6], "little"), *struct.unpack_from("<HB", body, i + 6))
+        for i in range(0, whole, RECORD_SIZE)
     )
-    return BtlogFileContents(xml, t0, records, len(body) % 9)  # type: ignore[arg-type]
+    return BtlogFileContents(xml, t0, records, len(body) % RECORD_SIZE)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
