@@ -1,26 +1,22 @@
 """``costbt run --backend ros2 --btlog``: the option reaches the ros2 backend through the run observer.
 
 A tree of built-in nodes needs no ROS peer; the run still joins a DDS domain, so it gets the
-isolation of ``tests/ros2/conftest.py`` (its loopback-only Cyclone configuration with a discovery
-tag of its own, and a domain id drawn from its range), loaded here under a name of its own.
+isolation of ``tests/ros2/conftest.py``'s ``domain`` fixture (loopback only, a discovery tag of its
+own, a domain id drawn from its range).
 """
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 from btlog_reader import read_log
+
+from tests.ros2.conftest import domain  # noqa: F401 - the fixture: a private loopback DDS domain per test
 
 REPO = Path(__file__).resolve().parents[2]
 COSTBT = str(Path(sys.executable).parent / "costbt")
-_spec = importlib.util.spec_from_file_location("groot_ros2_isolation", REPO / "tests" / "ros2" / "conftest.py")
-assert _spec is not None and _spec.loader is not None
-_ros2 = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(_ros2)
 
 TREE = """<root BTCPP_format="4" main_tree_to_execute="M">
   <BehaviorTree ID="M">
@@ -33,16 +29,7 @@ TREE = """<root BTCPP_format="4" main_tree_to_execute="M">
 """
 
 
-@pytest.fixture()
-def domain(monkeypatch: pytest.MonkeyPatch) -> int:
-    """A DDS domain of the ros2 tests' range, loopback only, with this module's discovery tag."""
-    domain_id = next(_ros2._DOMAINS)
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
-    monkeypatch.setenv("CYCLONEDDS_URI", _ros2.LOOPBACK_URI)
-    return int(domain_id)
-
-
-def test_a_ros2_run_logs_in_wall_time(tmp_path: Path, domain: int) -> None:
+def test_a_ros2_run_logs_in_wall_time(tmp_path: Path, domain: int) -> None:  # noqa: F811 - the imported fixture
     tree, btlog = tmp_path / "t.xml", tmp_path / "ros.btlog"
     tree.write_text(TREE, encoding="utf-8")
     done = subprocess.run(
