@@ -11,6 +11,11 @@ problem, including an unexpected internal one, comes back as a :class:`~costbt_d
 relative to ``base_dir`` or the current directory, as BT.CPP does), cycles are reported (also those
 through files of other syntaxes), and a file reached twice is read once. An included ``.yaml``,
 ``.yml`` or ``.cbt`` file is read by its own front end, as the YAML and DSL front ends do.
+
+The ``<TreeNodesModel>`` entries costbt's XML writer adds (its own node types and the declared ROS
+leaves, :func:`~costbt_dsl.ir.palette.generated_models`) are recognised and left out of the
+document (:func:`~costbt_dsl.ir.palette.strip_generated_models`): an entry is the user's only when
+it differs from the one costbt would write.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from costbt_dsl.frontends.includes import LOADING, cycle_message
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.text_input import internal_error, read_regular_file
 from costbt_dsl.ir.document import Document
+from costbt_dsl.ir.palette import strip_generated_models
 
 __all__ = ["parse_xml_file", "parse_xml_string"]
 
@@ -49,7 +55,8 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
             return _load_include(session, joined, span)
 
         with paused_gc(), LOADING.loading(real, path):
-            return DocumentBuilder(session, path, parsed, base_dir, load_include).build()
+            document = DocumentBuilder(session, path, parsed, base_dir, load_include).build()
+        return None if document is None else strip_generated_models(document)
     finally:
         if real is not None:
             session.stack.pop()

@@ -17,6 +17,13 @@ declaration), before elements and after the last child, ``<TreeNodesModel>``, ``
 ``costbt:`` extension elements (Tasks, CostModel, WeightSchedule, RosInterfaces, RosNodes, with the
 ``xmlns:costbt`` declaration). Reading the output again gives the same IR, spans aside. Formatting
 (indentation, quotes, line breaks inside tags) is the writer's own.
+
+So that BT.CPP and Groot2 see only declared nodes, ``<TreeNodesModel>`` also gets an entry for each
+of costbt's own node types the document's trees use (``SequenceCosts``, ``FallbackCosts``,
+``KeepRunningUntilSuccess``, with their ports) and for each declared ROS leaf, after the document's
+own entries and sorted by ID (:func:`~costbt_dsl.ir.palette.generated_models`); built-ins are never
+listed, and an entry the document has for an ID wins. The XML reader recognises these entries and
+drops them (:func:`~costbt_dsl.ir.palette.strip_generated_models`), so they never become the user's.
 """
 
 from __future__ import annotations
@@ -26,6 +33,7 @@ from collections.abc import Iterable
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS
 from costbt_dsl.frontends.xml_costbt import COSTBT_NS, ROS_ROLE_TAGS, ros_tag_of_kind
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Document, Include, Node, NodeModel, TreeDef
+from costbt_dsl.ir.palette import costbt_ids, generated_models
 from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
@@ -85,6 +93,9 @@ def _attrs(pairs: Iterable[tuple[str, str]]) -> str:
 class _Writer:
     def __init__(self) -> None:
         self.lines: list[str] = []
+        self.costbt_ids = costbt_ids()
+        #: costbt's own node types the trees use (seen while writing them).
+        self.used: set[str] = set()
 
     def emit(self, depth: int, text: str) -> None:
         self.lines.append(_INDENT * depth + text)
@@ -115,9 +126,10 @@ class _Writer:
             self.include(inc)
         for tree in doc.trees:
             self.tree(tree)
-        if doc.models or doc.has_models_element:
+        generated = generated_models(doc, self.used)
+        if doc.models or doc.has_models_element or generated:
             self.comments(1, doc.comments_before_models)
-            self.models(doc.models)
+            self.models([*doc.models, *generated])
         self.costbt(doc)
         self.comments(1, doc.comments_end)
         self.emit(0, "</root>")
@@ -143,6 +155,8 @@ class _Writer:
 
     def node(self, node: Node, depth: int) -> None:
         self.comments(depth, node.comments_before)
+        if node.id in self.costbt_ids:
+            self.used.add(node.id)
         tag = node.tag or ("SubTree" if node.id == "SubTree" else node.id)
         pairs: list[tuple[str, str]] = []
         if tag in EXPLICIT_TAGS or (node.syntax == "explicit" and tag == "SubTreePlus"):
