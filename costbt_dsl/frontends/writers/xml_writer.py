@@ -37,7 +37,15 @@ from costbt_dsl.ir.palette import costbt_ids, generated_models
 from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
-__all__ = ["format_number", "ros_leaf_fields", "ros_port_fields", "ros_settings_fields", "write_xml"]
+__all__ = [
+    "escape_attribute",
+    "format_number",
+    "ros_leaf_fields",
+    "ros_port_fields",
+    "ros_settings_fields",
+    "write_models_element",
+    "write_xml",
+]
 
 _INDENT = "  "
 _MODEL_TAGS = {
@@ -53,7 +61,7 @@ _KNOWN_PREFIXES = {"xsi": "http://www.w3.org/2001/XMLSchema-instance"}
 _RULE_FIELDS = ("name", "when", "eta", "rho", "xi", "upsilon")
 
 
-def _escape_attribute(value: str) -> str:
+def escape_attribute(value: str) -> str:
     """``value`` as the inside of a double-quoted attribute (white space kept, as XML parsers read it)."""
     return (
         value.replace("&", "&amp;")
@@ -87,7 +95,7 @@ def format_number(value: float) -> str:
 
 
 def _attrs(pairs: Iterable[tuple[str, str]]) -> str:
-    return "".join(f' {name}="{_escape_attribute(value)}"' for name, value in pairs)
+    return "".join(f' {name}="{escape_attribute(value)}"' for name, value in pairs)
 
 
 class _Writer:
@@ -393,3 +401,10 @@ def write_xml(doc: Document) -> str:
         The XML text, UTF-8 declared, ending with a newline.
     """
     return _Writer().document(doc)
+
+
+def write_models_element(models: Iterable[NodeModel], depth: int = 1) -> list[str]:
+    """The lines of a ``<TreeNodesModel>`` holding ``models`` at ``depth`` levels, as :func:`write_xml` writes it."""
+    writer = _Writer()
+    writer.models(models)
+    return [_INDENT * (depth - 1) + line for line in writer.lines]
