@@ -15,21 +15,23 @@ through files of other syntaxes), and a file reached twice is read once. An incl
 The ``<TreeNodesModel>`` entries costbt's XML writer adds (its own node types and the declared ROS
 leaves, :func:`~costbt_dsl.ir.palette.generated_models`) are recognised and left out of the
 document (:func:`~costbt_dsl.ir.palette.strip_generated_models`): an entry is the user's only when
-it differs from the one costbt would write.
+it differs from the one costbt would write. A file costbt wrote whose ``SequenceCosts`` or
+``FallbackCosts`` lost its ``<costbt:Tasks>`` (an editor dropped the ``costbt:`` elements) gets an
+XML053 warning.
 """
 
 from __future__ import annotations
 
 import os
 
-from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error
+from costbt_dsl.diagnostics import Diagnostic, SourceSpan, error, warning
 from costbt_dsl.frontends._construct import paused_gc
 from costbt_dsl.frontends._xmlbuild import DocumentBuilder, Session
 from costbt_dsl.frontends._xmlsafe import MAX_INPUT_BYTES, parse_bytes
 from costbt_dsl.frontends.includes import LOADING, cycle_message
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.text_input import internal_error, read_regular_file
-from costbt_dsl.ir.document import Document
+from costbt_dsl.ir.document import Document, subtree_nodes
 from costbt_dsl.ir.palette import strip_generated_models
 
 __all__ = ["parse_xml_file", "parse_xml_string"]
@@ -56,11 +58,47 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
 
         with paused_gc(), LOADING.loading(real, path):
             document = DocumentBuilder(session, path, parsed, base_dir, load_include).build()
-        return None if document is None else strip_generated_models(document)
+        if document is None:
+            return None
+        stripped = strip_generated_models(document)
+        if stripped is not document:
+            session.diagnostics.extend(_lost_tasks(document, stripped))
+        return stripped
     finally:
         if real is not None:
             session.stack.pop()
             session.stack_paths.pop()
+
+
+#: costbt's nodes that order their children by the tasks' costs.
+_COST_NODES = frozenset({"SequenceCosts", "FallbackCosts"})
+
+
+def _lost_tasks(read: Document, stripped: Document) -> list[Diagnostic]:
+    """XML053 when a file costbt wrote (it holds costbt's generated model of a cost node) lost its tasks.
+
+    costbt writes a ``SequenceCosts``/``FallbackCosts`` model entry only into a document that uses the
+    node; if that document now declares no ``<costbt:Task>`` (nor do its includes) while such a node
+    names tasks, an editor that keeps only BT.CPP's elements (Groot2) probably dropped the
+    ``costbt:`` elements on save. A hand-written file never has the generated entry, so it is never
+    warned about.
+    """
+    dropped = {m.id for m in read.models} - {m.id for m in stripped.models}
+    if not dropped & _COST_NODES or stripped.task_list():
+        return []
+    for tree in stripped.trees:
+        if tree.root is None:
+            continue
+        for node in subtree_nodes(tree.root)[0]:
+            if node.id in _COST_NODES and node.attribute("tasks") is not None and node.attribute("costs") is None:
+                msg = (
+                    f"{node.id} '{node.instance_name}' names tasks but the file declares no <costbt:Task>, and it was "
+                    "written by costbt: an editor that keeps only BT.CPP elements (Groot2) may have dropped the "
+                    "costbt: elements (tasks, cost model, schedule, ROS leaves); restore them from version control "
+                    "or from the .yaml/.cbt source (costbt convert)"
+                )
+                return [warning("XML053", msg, node.span)]
+    return []
 
 
 #: Included files with these extensions are read by their own front end, not as XML.

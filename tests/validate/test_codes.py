@@ -17,6 +17,8 @@ import pytest
 
 from costbt_dsl.diagnostic_codes import CODES
 from costbt_dsl.diagnostics import Diagnostic, Severity, SourceSpan
+from costbt_dsl.frontends import parse_xml_string
+from costbt_dsl.frontends.writers import write_xml
 from costbt_dsl.ir.catalogue import Catalogue
 from costbt_dsl.ir.document import Document, Node, TreeDef
 from costbt_dsl.loader import load
@@ -576,6 +578,11 @@ CASES: list[Case] = [
             "</root>\n"
         },
         [("COST040", 3, 18)],
+    ),
+    Case(
+        "costbt-elements-lost",
+        {"main.xml": write_xml(parse_xml_string(tree('<SequenceCosts tasks="a"><AlwaysSuccess/></SequenceCosts>'))[0])},
+        [("XML053", 4, 5)],
     ),
     # ------------------------------------------------------------------ declared ROS leaves
     *[
