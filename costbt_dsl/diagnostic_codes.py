@@ -39,7 +39,7 @@ CODES: dict[str, str] = {
     "XML050": "a v3 node name is read as its v4 name (warning)",
     "XML051": "a v3 SubTree attribute is read as _autoremap (warning)",
     "XML052": "v3 SubTree key-to-key remapping is read as {key} remapping (warning)",
-    "XML053": "a file costbt wrote lost its costbt: elements: a cost node names tasks none declares (warning)",
+    "XML053": "a file costbt wrote lost its costbt: elements (tasks or ROS leaf declarations) (warning)",
     # --- structure
     "BT101": "wrong number of children for the node's kind",
     "BT102": "wrong number of children for IfThenElse/WhileDoElse/SwitchN (BT.CPP checks when ticking)",

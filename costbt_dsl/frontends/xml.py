@@ -15,9 +15,9 @@ through files of other syntaxes), and a file reached twice is read once. An incl
 The ``<TreeNodesModel>`` entries costbt's XML writer adds (its own node types and the declared ROS
 leaves, :func:`~costbt_dsl.ir.palette.generated_models`) are recognised and left out of the
 document (:func:`~costbt_dsl.ir.palette.strip_generated_models`): an entry is the user's only when
-it differs from the one costbt would write. A file costbt wrote whose ``SequenceCosts`` or
-``FallbackCosts`` lost its ``<costbt:Tasks>`` (an editor dropped the ``costbt:`` elements) gets an
-XML053 warning.
+it differs from the one costbt would write. A file costbt wrote that lost its ``costbt:`` elements (an
+editor dropped them: a cost node names tasks none declares, or a ROS leaf's model outlived its
+declaration) gets an XML053 warning.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from costbt_dsl.frontends._xmlsafe import MAX_INPUT_BYTES, parse_bytes
 from costbt_dsl.frontends.includes import LOADING, cycle_message
 from costbt_dsl.frontends.sources import remember_source
 from costbt_dsl.frontends.text_input import internal_error, read_regular_file
-from costbt_dsl.ir.document import Document, subtree_nodes
+from costbt_dsl.ir.document import Document, NodeModel, subtree_nodes
 from costbt_dsl.ir.palette import strip_generated_models
 
 __all__ = ["parse_xml_file", "parse_xml_string"]
@@ -61,8 +61,8 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
         if document is None:
             return None
         stripped = strip_generated_models(document)
-        if stripped is not document:
-            session.diagnostics.extend(_lost_tasks(document, stripped))
+        if document.models:
+            session.diagnostics.extend(_lost_costbt_elements(document, stripped))
         return stripped
     finally:
         if real is not None:
@@ -72,33 +72,50 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
 
 #: costbt's nodes that order their children by the tasks' costs.
 _COST_NODES = frozenset({"SequenceCosts", "FallbackCosts"})
+#: The name port costbt's generated model of a declared ROS leaf ends with, and its description.
+_ROS_NAME_PORTS = {"action_name": "the action name", "service_name": "the service name", "topic_name": "the topic name"}
+_LOST_HINT = (
+    "an editor that keeps only BT.CPP elements (Groot2) may have dropped the costbt: elements (tasks, cost "
+    "model, schedule, ROS leaves); restore them from version control or from the .yaml/.cbt source (costbt convert)"
+)
 
 
-def _lost_tasks(read: Document, stripped: Document) -> list[Diagnostic]:
-    """XML053 when a file costbt wrote (it holds costbt's generated model of a cost node) lost its tasks.
+def _looks_like_ros_leaf_model(model: NodeModel) -> bool:
+    """True for an entry as costbt writes it for a declared ROS leaf (its last port names the ROS name)."""
+    if model.kind not in ("action", "condition") or not model.ports:
+        return False
+    last = model.ports[-1]
+    return (
+        last.direction == "input" and last.type == "std::string" and _ROS_NAME_PORTS.get(last.name) == last.description
+    )
 
-    costbt writes a ``SequenceCosts``/``FallbackCosts`` model entry only into a document that uses the
-    node; if that document now declares no ``<costbt:Task>`` (nor do its includes) while such a node
-    names tasks, an editor that keeps only BT.CPP's elements (Groot2) probably dropped the
-    ``costbt:`` elements on save. A hand-written file never has the generated entry, so it is never
-    warned about.
+
+def _lost_costbt_elements(read: Document, stripped: Document) -> list[Diagnostic]:
+    """XML053 for a file costbt wrote whose ``costbt:`` elements are gone (an editor dropped them on save).
+
+    Two signs: costbt's generated model of ``SequenceCosts``/``FallbackCosts`` is there (costbt writes
+    it only into a document that uses the node) but no ``<costbt:Task>`` is declared (here or in an
+    include) while such a node names tasks; or an entry is the one costbt writes for a declared ROS leaf
+    and no leaf of that ID is declared. A hand-written file has neither, so it is never warned about.
     """
+    out: list[Diagnostic] = []
+    leaves = {leaf.id for leaf in stripped.ros_leaf_list()}
+    for model in stripped.models:
+        if model.id not in leaves and _looks_like_ros_leaf_model(model):
+            msg = f"'{model.id}' has the model costbt writes for a declared ROS leaf, but no such leaf is declared: "
+            out.append(warning("XML053", msg + _LOST_HINT, model.span))
     dropped = {m.id for m in read.models} - {m.id for m in stripped.models}
     if not dropped & _COST_NODES or stripped.task_list():
-        return []
+        return out
     for tree in stripped.trees:
         if tree.root is None:
             continue
         for node in subtree_nodes(tree.root)[0]:
             if node.id in _COST_NODES and node.attribute("tasks") is not None and node.attribute("costs") is None:
-                msg = (
-                    f"{node.id} '{node.instance_name}' names tasks but the file declares no <costbt:Task>, and it was "
-                    "written by costbt: an editor that keeps only BT.CPP elements (Groot2) may have dropped the "
-                    "costbt: elements (tasks, cost model, schedule, ROS leaves); restore them from version control "
-                    "or from the .yaml/.cbt source (costbt convert)"
-                )
-                return [warning("XML053", msg, node.span)]
-    return []
+                msg = f"{node.id} '{node.instance_name}' names tasks but no <costbt:Task> is declared: "
+                out.append(warning("XML053", msg + _LOST_HINT, node.span))
+                return out
+    return out
 
 
 #: Included files with these extensions are read by their own front end, not as XML.
