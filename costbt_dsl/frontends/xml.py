@@ -72,7 +72,7 @@ def _parse(session: Session, data: bytes, path: str, base_dir: str, real: str | 
 
 #: costbt's nodes that order their children by the tasks' costs.
 _COST_NODES = frozenset({"SequenceCosts", "FallbackCosts"})
-#: The name port costbt's generated model of a declared ROS leaf ends with, and its description.
+#: The port naming the ROS name in costbt's generated model of a declared ROS leaf, and its description.
 _ROS_NAME_PORTS = {"action_name": "the action name", "service_name": "the service name", "topic_name": "the topic name"}
 _LOST_HINT = (
     "an editor that keeps only BT.CPP elements (Groot2) may have dropped the costbt: elements (tasks, cost "
@@ -81,12 +81,12 @@ _LOST_HINT = (
 
 
 def _looks_like_ros_leaf_model(model: NodeModel) -> bool:
-    """True for an entry as costbt writes it for a declared ROS leaf (its last port names the ROS name)."""
-    if model.kind not in ("action", "condition") or not model.ports:
+    """True for an entry as costbt writes it for a declared ROS leaf (a port naming the ROS name, in its words)."""
+    if model.kind not in ("action", "condition"):
         return False
-    last = model.ports[-1]
-    return (
-        last.direction == "input" and last.type == "std::string" and _ROS_NAME_PORTS.get(last.name) == last.description
+    return any(
+        p.direction == "input" and p.type == "std::string" and _ROS_NAME_PORTS.get(p.name) == p.description
+        for p in model.ports
     )
 
 
