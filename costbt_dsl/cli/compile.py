@@ -135,6 +135,7 @@ def compile_cmd(
     """
     from costbt_dsl.compile.graph_load import dump_graph
     from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
+    from costbt_dsl.frontends.writers.xml_writer import as_v4_xml
     from costbt_dsl.render.dot import RenderError, render_dot, to_dot
     from costbt_dsl.render.mermaid import to_mermaid
     from costbt_dsl.schema.xsd import document_xsd, render_xsd
@@ -161,7 +162,7 @@ def compile_cmd(
         if what == "graph":
             text = json.dumps(dump_graph(graph, document), indent=1, ensure_ascii=False) + "\n"
         elif what == "xml":
-            text = write_xml(document)
+            text = write_xml(as_v4_xml(document))
         elif what == "yaml":
             text = write_yaml(document)
         elif what == "cbt":

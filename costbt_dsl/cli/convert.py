@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import replace
 from enum import Enum
 from typing import TYPE_CHECKING, Annotated
 
@@ -22,6 +21,8 @@ from costbt_dsl.cli.common import (
 if TYPE_CHECKING:
     from costbt_dsl.ir.document import Document
 
+__all__ = ["Syntax", "convert"]
+
 
 class Syntax(str, Enum):
     """The syntaxes ``convert`` writes."""
@@ -32,22 +33,11 @@ class Syntax(str, Enum):
     btproj = "btproj"
 
 
-def as_v4_xml(document: Document) -> Document:
-    """``document`` as it is written to XML: ``BTCPP_format="4"`` unless it is a v3 XML file.
-
-    YAML and DSL documents are always v4 (their front ends have no v3 mode), so one that does not
-    say ``BTCPP_format`` gets ``4``: without it, BT.CPP, Groot2 and costbt would read the XML as v3.
-    An XML file without the attribute is v3 and stays so (the XML front end warns, XML007).
-    """
-    if document.format_version is None and document.source_syntax != "xml":
-        return replace(document, format_version="4")
-    return document
-
-
 def _write_project(file: str, document: Document, output: str | None) -> None:
     """``--to btproj``: the project at ``output``, including FILE (XML) or an XML file written beside it."""
     from costbt_dsl.frontends.writers import write_xml
     from costbt_dsl.frontends.writers.btproj_writer import write_btproj
+    from costbt_dsl.frontends.writers.xml_writer import as_v4_xml
 
     if output is None:
         usage_error("--to btproj needs -o PROJECT.btproj (the project includes its tree file by relative path)")
@@ -95,6 +85,7 @@ def convert(
         costbt convert trees/paper/experiment.yaml --to btproj -o groot/experiment.btproj
     """
     from costbt_dsl.frontends.writers import write_cbt, write_xml, write_yaml
+    from costbt_dsl.frontends.writers.xml_writer import as_v4_xml
 
     check_path_option(output, "-o/--output")
     document = read_document(file)

@@ -148,7 +148,7 @@ def test_btcpp_format_is_kept(source: str, expect: str | None) -> None:
 
 
 def test_convert_gives_a_yaml_document_without_btcpp_format_the_4_it_is() -> None:
-    from costbt_dsl.cli.convert import as_v4_xml
+    from costbt_dsl.frontends.writers.xml_writer import as_v4_xml
 
     doc, diagnostics = parse_yaml_string(
         "trees:\n- ID: T\n  root:\n    KeepRunningUntilSuccess:\n      children: [AlwaysSuccess: {}]\n"
@@ -158,3 +158,17 @@ def test_convert_gives_a_yaml_document_without_btcpp_format_the_4_it_is() -> Non
     assert parse(written).get("BTCPP_format") == "4"
     again, diagnostics = parse_xml_string(written)
     assert again is not None and diagnostics == []  # not read as v3: no XML007
+
+
+def test_compile_emit_xml_writes_the_same_groot_safe_xml(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from costbt_dsl.cli.app import app
+
+    source = tmp_path / "k.yaml"
+    source.write_text("trees:\n- ID: T\n  root:\n    KeepRunningUntilSuccess:\n      children: [AlwaysSuccess: {}]\n")
+    result = CliRunner().invoke(app, ["compile", str(source), "-o", str(tmp_path / "out"), "--emit", "xml"])
+    assert result.exit_code == 0, result.stdout + result.stderr
+    written = (tmp_path / "out" / "k.xml").read_text(encoding="utf-8")
+    assert parse(written).get("BTCPP_format") == "4"
+    assert sorted(models_of(parse(written))) == ["KeepRunningUntilSuccess"]

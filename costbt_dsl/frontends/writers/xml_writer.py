@@ -29,6 +29,7 @@ drops them (:func:`~costbt_dsl.ir.palette.strip_generated_models`), so they neve
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS
 from costbt_dsl.frontends.xml_costbt import COSTBT_NS, ROS_ROLE_TAGS, ros_tag_of_kind
@@ -38,6 +39,7 @@ from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
 __all__ = [
+    "as_v4_xml",
     "escape_attribute",
     "format_number",
     "ros_leaf_fields",
@@ -389,6 +391,18 @@ def ros_settings_fields(settings: RosSettings) -> list[tuple[str, str]]:
     if settings.distro is not None:
         pairs.append(("distro", settings.distro))
     return pairs
+
+
+def as_v4_xml(doc: Document) -> Document:
+    """``doc`` as a command writes it to an XML file: ``BTCPP_format="4"`` unless it is a v3 XML file.
+
+    YAML and DSL documents are always v4 (their front ends have no v3 mode), so one that does not
+    say ``BTCPP_format`` gets ``4``: without it, BT.CPP, Groot2 and costbt would read the XML as v3.
+    An XML file without the attribute is v3 and stays so (the XML front end warns, XML007).
+    """
+    if doc.format_version is None and doc.source_syntax != "xml":
+        return replace(doc, format_version="4")
+    return doc
 
 
 def write_xml(doc: Document) -> str:
