@@ -17,19 +17,37 @@ declaration), before elements and after the last child, ``<TreeNodesModel>``, ``
 ``costbt:`` extension elements (Tasks, CostModel, WeightSchedule, RosInterfaces, RosNodes, with the
 ``xmlns:costbt`` declaration). Reading the output again gives the same IR, spans aside. Formatting
 (indentation, quotes, line breaks inside tags) is the writer's own.
+
+So that BT.CPP and Groot2 see only declared nodes, ``<TreeNodesModel>`` also gets an entry for each
+of costbt's own node types the document's trees use (``SequenceCosts``, ``FallbackCosts``,
+``KeepRunningUntilSuccess``, with their ports) and for each declared ROS leaf, after the document's
+own entries and sorted by ID (:func:`~costbt_dsl.ir.palette.generated_models`); built-ins are never
+listed, and an entry the document has for an ID wins. The XML reader recognises these entries and
+drops them (:func:`~costbt_dsl.ir.palette.strip_generated_models`), so they never become the user's.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 
 from costbt_dsl.frontends.task_fields import COST_MODEL_FIELDS, TASK_FIELDS
 from costbt_dsl.frontends.xml_costbt import COSTBT_NS, ROS_ROLE_TAGS, ros_tag_of_kind
 from costbt_dsl.ir.document import EXPLICIT_TAGS, Document, Include, Node, NodeModel, TreeDef
+from costbt_dsl.ir.palette import costbt_ids, generated_models
 from costbt_dsl.ir.ros import RosLeaf, RosPortMap, RosSettings
 from costbt_dsl.ir.tasks import CostModel, Task, WeightRule, Weights, WeightSchedule
 
-__all__ = ["format_number", "ros_leaf_fields", "ros_port_fields", "ros_settings_fields", "write_xml"]
+__all__ = [
+    "as_v4_xml",
+    "escape_attribute",
+    "format_number",
+    "ros_leaf_fields",
+    "ros_port_fields",
+    "ros_settings_fields",
+    "write_models_element",
+    "write_xml",
+]
 
 _INDENT = "  "
 _MODEL_TAGS = {
@@ -45,7 +63,7 @@ _KNOWN_PREFIXES = {"xsi": "http://www.w3.org/2001/XMLSchema-instance"}
 _RULE_FIELDS = ("name", "when", "eta", "rho", "xi", "upsilon")
 
 
-def _escape_attribute(value: str) -> str:
+def escape_attribute(value: str) -> str:
     """``value`` as the inside of a double-quoted attribute (white space kept, as XML parsers read it)."""
     return (
         value.replace("&", "&amp;")
@@ -79,12 +97,15 @@ def format_number(value: float) -> str:
 
 
 def _attrs(pairs: Iterable[tuple[str, str]]) -> str:
-    return "".join(f' {name}="{_escape_attribute(value)}"' for name, value in pairs)
+    return "".join(f' {name}="{escape_attribute(value)}"' for name, value in pairs)
 
 
 class _Writer:
     def __init__(self) -> None:
         self.lines: list[str] = []
+        self.costbt_ids = costbt_ids()
+        #: costbt's own node types the trees use (seen while writing them).
+        self.used: set[str] = set()
 
     def emit(self, depth: int, text: str) -> None:
         self.lines.append(_INDENT * depth + text)
@@ -115,9 +136,10 @@ class _Writer:
             self.include(inc)
         for tree in doc.trees:
             self.tree(tree)
-        if doc.models or doc.has_models_element:
+        generated = generated_models(doc, self.used)
+        if doc.models or doc.has_models_element or generated:
             self.comments(1, doc.comments_before_models)
-            self.models(doc.models)
+            self.models([*doc.models, *generated])
         self.costbt(doc)
         self.comments(1, doc.comments_end)
         self.emit(0, "</root>")
@@ -143,6 +165,8 @@ class _Writer:
 
     def node(self, node: Node, depth: int) -> None:
         self.comments(depth, node.comments_before)
+        if node.id in self.costbt_ids:
+            self.used.add(node.id)
         tag = node.tag or ("SubTree" if node.id == "SubTree" else node.id)
         pairs: list[tuple[str, str]] = []
         if tag in EXPLICIT_TAGS or (node.syntax == "explicit" and tag == "SubTreePlus"):
@@ -369,6 +393,18 @@ def ros_settings_fields(settings: RosSettings) -> list[tuple[str, str]]:
     return pairs
 
 
+def as_v4_xml(doc: Document) -> Document:
+    """``doc`` as a command writes it to an XML file: ``BTCPP_format="4"`` unless it is a v3 XML file.
+
+    YAML and DSL documents are always v4 (their front ends have no v3 mode), so one that does not
+    say ``BTCPP_format`` gets ``4``: without it, BT.CPP, Groot2 and costbt would read the XML as v3.
+    An XML file without the attribute is v3 and stays so (the XML front end warns, XML007).
+    """
+    if doc.format_version is None and doc.source_syntax != "xml":
+        return replace(doc, format_version="4")
+    return doc
+
+
 def write_xml(doc: Document) -> str:
     """Write ``doc`` as BehaviorTree.CPP v4 XML (included documents are not written, only referenced).
 
@@ -379,3 +415,10 @@ def write_xml(doc: Document) -> str:
         The XML text, UTF-8 declared, ending with a newline.
     """
     return _Writer().document(doc)
+
+
+def write_models_element(models: Iterable[NodeModel], depth: int = 1) -> list[str]:
+    """The lines of a ``<TreeNodesModel>`` holding ``models`` at ``depth`` levels, as :func:`write_xml` writes it."""
+    writer = _Writer()
+    writer.models(models)
+    return [_INDENT * (depth - 1) + line for line in writer.lines]
