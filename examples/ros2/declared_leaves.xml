@@ -20,6 +20,29 @@
       <Say text="arrived"/>
     </Sequence>
   </BehaviorTree>
+  <TreeNodesModel>
+    <Condition ID="BatteryOk">
+      <output_port name="percentage" type="BT::AnyTypeAllowed">the message field percentage</output_port>
+      <input_port name="topic_name" type="std::string" default="/battery_state">the topic name</input_port>
+    </Condition>
+    <Action ID="NavigateToPose">
+      <input_port name="x" type="BT::AnyTypeAllowed">sets the goal field pose.pose.position.x</input_port>
+      <input_port name="y" type="BT::AnyTypeAllowed">sets the goal field pose.pose.position.y</input_port>
+      <input_port name="frame" type="BT::AnyTypeAllowed" default="map">sets the goal field pose.header.frame_id</input_port>
+      <output_port name="error_code" type="BT::AnyTypeAllowed">the result field error_code</output_port>
+      <output_port name="distance_remaining" type="BT::AnyTypeAllowed">the feedback field distance_remaining</output_port>
+      <output_port name="recoveries" type="BT::AnyTypeAllowed">the feedback field number_of_recoveries</output_port>
+      <input_port name="action_name" type="std::string" default="navigate_to_pose">the action name</input_port>
+    </Action>
+    <Action ID="Reset">
+      <output_port name="message" type="BT::AnyTypeAllowed">the response field message</output_port>
+      <input_port name="service_name" type="std::string" default="reset">the service name</input_port>
+    </Action>
+    <Action ID="Say">
+      <input_port name="text" type="BT::AnyTypeAllowed">sets the message field data</input_port>
+      <input_port name="topic_name" type="std::string" default="/chatter">the topic name</input_port>
+    </Action>
+  </TreeNodesModel>
   <costbt:RosInterfaces path="interfaces" distro="jazzy"/>
   <costbt:RosNodes>
     <!-- Nav2's navigator: a goal from the x, y and frame ports, the error code and feedback to the blackboard -->

@@ -67,5 +67,12 @@
     <Action ID="PickAndPlace">
       <input_port name="task" type="std::string">the task to carry out</input_port>
     </Action>
+    <Decorator ID="KeepRunningUntilSuccess"/>
+    <Control ID="SequenceCosts">
+      <input_port name="tasks" type="std::string">one task id per child, in child order, ';'-separated</input_port>
+      <input_port name="costs" type="BT::Any" default="{task_costs}">map task id -&gt; cost</input_port>
+      <input_port name="replan" type="bool" default="false">halt the running child when another is cheaper</input_port>
+      <input_port name="hysteresis" type="double" default="0">how much cheaper another child must be to replan</input_port>
+    </Control>
   </TreeNodesModel>
 </root>
