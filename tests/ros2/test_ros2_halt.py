@@ -22,6 +22,7 @@ import pytest
 from ros2_waits import WAIT, MakeNode, wait_until
 
 from costbt_backends.ros2 import Ros2Backend
+from costbt_backends.ros2.action_client import ActionClient
 from costbt_backends.ros2.action_server import ActionServer, ServerGoalHandle
 from costbt_backends.ros2.interfaces import RosTypes
 from costbt_backends.ros2.session import Ros2Session
@@ -103,19 +104,40 @@ def test_a_robot_that_does_not_answer_the_cancel_costs_the_bound_not_a_hang(tmp_
     assert observer.goals == [("cancel_unacknowledged", "halted; the cancel was not acknowledged")]
 
 
-def test_ctrl_c_while_waiting_for_the_robot_propagates(tmp_path: Path, domain: int) -> None:
-    """No server: the backend waits for it (here up to a minute); Ctrl-C ends the wait at once."""
+def test_ctrl_c_while_waiting_for_the_robot_propagates(
+    tmp_path: Path, domain: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """No server: the backend waits for it (here up to a minute); Ctrl-C ends the wait at once.
+
+    The interrupt comes once the wait has begun (the real wait, observed), not after a fixed time: on a
+    loaded machine a fixed 0.3 s could land before the wait (joining, building) or, once, never reach
+    the main thread as KeyboardInterrupt, and the run then went on for the minute.
+    """
+    waiting = threading.Event()
+    real_wait = ActionClient.wait_for_server
+
+    def observed_wait(self: ActionClient, timeout: float, stop: threading.Event | None = None) -> bool:
+        waiting.set()
+        return real_wait(self, timeout, stop)
+
+    monkeypatch.setattr(ActionClient, "wait_for_server", observed_wait)
+
+    def interrupt_once_waiting() -> None:
+        if waiting.wait(WAIT):
+            threading.Event().wait(0.1)  # inside the wait's polling loop
+            _thread.interrupt_main()
+
     for start in (
         lambda: Ros2Backend().run(_loaded(tmp_path), _request(answer_timeout=12 * WAIT)),
         lambda: Ros2Session.open(_loaded(tmp_path), _request(answer_timeout=12 * WAIT)),
     ):
-        timer = threading.Timer(0.3, _thread.interrupt_main)
-        timer.start()
-        try:
-            with pytest.raises(KeyboardInterrupt):
-                start()
-        finally:
-            timer.cancel()
+        waiting.clear()
+        interrupter = threading.Thread(target=interrupt_once_waiting, daemon=True)
+        interrupter.start()
+        with pytest.raises(KeyboardInterrupt):
+            start()
+        interrupter.join(WAIT)
+        assert waiting.is_set()
 
 
 def test_ctrl_c_before_the_robot_process_steps_exits_130_without_a_traceback(domain: int) -> None:
