@@ -127,17 +127,24 @@ def test_ctrl_c_while_waiting_for_the_robot_propagates(
             threading.Event().wait(0.1)  # inside the wait's polling loop
             _thread.interrupt_main()
 
-    for start in (
-        lambda: Ros2Backend().run(_loaded(tmp_path), _request(answer_timeout=12 * WAIT)),
-        lambda: Ros2Session.open(_loaded(tmp_path), _request(answer_timeout=12 * WAIT)),
-    ):
-        waiting.clear()
-        interrupter = threading.Thread(target=interrupt_once_waiting, daemon=True)
-        interrupter.start()
-        with pytest.raises(KeyboardInterrupt):
-            start()
-        interrupter.join(WAIT)
-        assert waiting.is_set()
+    # Ctrl-C as a plain Python program gets it. In full CI runs something earlier left SIGINT so that
+    # interrupt_main did not raise (not found yet); a failure names the handler that was in force.
+    found = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        for start in (
+            lambda: Ros2Backend().run(_loaded(tmp_path), _request(answer_timeout=12 * WAIT)),
+            lambda: Ros2Session.open(_loaded(tmp_path), _request(answer_timeout=12 * WAIT)),
+        ):
+            waiting.clear()
+            interrupter = threading.Thread(target=interrupt_once_waiting, daemon=True)
+            interrupter.start()
+            with pytest.raises(KeyboardInterrupt):
+                start()
+            interrupter.join(WAIT)
+            assert waiting.is_set(), f"the wait never began (SIGINT's handler before the test: {found!r})"
+    finally:
+        signal.signal(signal.SIGINT, found if found is not None else signal.default_int_handler)
 
 
 def test_ctrl_c_before_the_robot_process_steps_exits_130_without_a_traceback(domain: int) -> None:
